@@ -1,0 +1,88 @@
+"""Loading the LAMMPS engine: the Python module, its MPI library, its version and styles.
+
+The ``lammps[mpi]`` wheel links against the ``mpich`` wheel's ``libmpi.so.12``, which sits in
+the environment's ``lib/`` folder, off the loader path. The wheel's ``lmp`` wrapper sets
+LD_LIBRARY_PATH itself; the Python module does not, so granwall preloads the library.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import os
+import shutil
+import sys
+from pathlib import Path
+
+#: The LAMMPS release granwall's physics tests were run on (wall models differ between releases).
+PINNED_LAMMPS = 20250722
+
+
+def mpi_library_dirs() -> list[Path]:
+    """Folders that may hold the mpich wheel's libmpi.so.12 (the running environment first)."""
+    dirs = [Path(sys.prefix) / "lib", Path(sys.base_prefix) / "lib"]
+    return [d for d in dirs if (d / "libmpi.so.12").exists()]
+
+
+@functools.lru_cache(maxsize=1)
+def preload_mpi() -> Path | None:
+    """Load libmpi.so.12 globally so that ``import lammps`` finds it; return its folder."""
+    for folder in mpi_library_dirs():
+        ctypes.CDLL(str(folder / "libmpi.so.12"), mode=ctypes.RTLD_GLOBAL)
+        return folder
+    return None
+
+
+def import_lammps():
+    """The ``lammps`` Python module, importable whatever LD_LIBRARY_PATH says."""
+    preload_mpi()
+    import lammps  # noqa: PLC0415 - needs the preload above
+
+    return lammps
+
+
+def new_instance(log: str | os.PathLike = "none", screen: bool = False, extra: list[str] | None = None):
+    """A fresh LAMMPS instance writing its log to ``log``."""
+    lammps = import_lammps()
+    args = ["-log", str(log)] + ([] if screen else ["-screen", "none"]) + list(extra or [])
+    return lammps.lammps(cmdargs=args)
+
+
+@functools.lru_cache(maxsize=1)
+def info() -> dict:
+    """Version and capabilities of the installed LAMMPS (recorded in every manifest)."""
+    lmp = new_instance()
+    try:
+        return {
+            "version": lmp.version(),
+            "python_module": import_lammps().__version__,
+            "packages": [p for p in lmp.installed_packages if p in ("GRANULAR", "OPENMP", "EXTRA-FIX")],
+            "mpi": bool(lmp.has_mpi_support),
+            "has_zcylinder": lmp.version() < 20260201,
+            "has_pair_gran": lmp.has_style("pair", "gran/hooke/history"),
+            "has_wall_region": lmp.has_style("fix", "wall/gran/region"),
+        }
+    finally:
+        lmp.close()
+
+
+def lmp_executable() -> str:
+    """The LAMMPS executable of this environment (the wheel's ``lmp`` wrapper)."""
+    here = Path(sys.prefix) / "bin" / "lmp"
+    return str(here) if here.exists() else (shutil.which("lmp") or "lmp")
+
+
+def mpirun_executable() -> str:
+    """The MPI launcher that matches the wheel's MPICH."""
+    here = Path(sys.prefix) / "bin" / "mpirun"
+    return str(here) if here.exists() else (shutil.which("mpirun") or "mpirun")
+
+
+def subprocess_env() -> dict[str, str]:
+    """Environment for ``mpirun lmp``: the MPI library folder on LD_LIBRARY_PATH."""
+    env = dict(os.environ)
+    libs = [str(d) for d in mpi_library_dirs()]
+    if env.get("LD_LIBRARY_PATH"):
+        libs.append(env["LD_LIBRARY_PATH"])
+    env["LD_LIBRARY_PATH"] = os.pathsep.join(libs)
+    return env

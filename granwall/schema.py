@@ -1,0 +1,247 @@
+"""The campaign schema: a YAML description of the experiment, validated before anything runs.
+
+Defaults are Landry & Grest (PRE 69, 031303): N = 50,000 spheres of d = m = 1 in a cylinder of
+R = 10 d over a rough frozen base ~2 d thick; Hookean contacts kn = 2e5 mg/d, kt = 2/7 kn,
+gamma_n = 50 /tau, gamma_t = 0, mu = mu_wall = 0.5; dt = 1e-4 tau. Every length is in d, every
+time in tau = sqrt(d/g), every velocity in d/tau, every energy in mgd.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from . import physics
+
+#: The densest random packing a pour can reach; used to check that N spheres fit.
+RANDOM_CLOSE_PACKING = 0.64
+GRAIN_DENSITY = 6.0 / math.pi  # m/d^3: a sphere of d = 1 has m = 1
+
+
+class Strict(BaseModel):
+    """Unknown keys are errors; values are immutable once validated."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Particles(Strict):
+    count: int = Field(50_000, ge=1, le=10_000_000, description="number of mobile spheres N")
+    diameter: float = Field(1.0, gt=0, description="sphere diameter (d)")
+    density: float = Field(GRAIN_DENSITY, gt=0, description="material density (m/d^3); 6/pi gives m = 1")
+
+    @property
+    def mass(self) -> float:
+        return physics.particle_mass(self.diameter, self.density)
+
+
+class Container(Strict):
+    radius: float = Field(10.0, gt=0, description="side wall radius R (d)")
+    wall_backend: Literal["auto", "zcylinder", "region"] = Field(
+        "auto",
+        description="side-wall implementation: 'region' (fix wall/gran/region on a moving cylinder, "
+        "keeps wall contact history across the wall stop), 'zcylinder' (fix wall/gran zcylinder "
+        "shear z v_s; resets the wall history when the wall stops), 'auto' = region",
+    )
+
+    @property
+    def backend(self) -> str:
+        return "region" if self.wall_backend == "auto" else self.wall_backend
+
+
+class Base(Strict):
+    thickness: float = Field(2.0, gt=0, le=20, description="height of the frozen rough base (d)")
+    packing_fraction: float = Field(
+        0.30, gt=0.05, le=0.40, description="target volume fraction of the random frozen base"
+    )
+
+
+class Contact(Strict):
+    model: Literal["hooke", "hertz"] = "hooke"
+    kn: float = Field(2e5, gt=0, description="normal stiffness (mg/d)")
+    kt: Optional[float] = Field(None, ge=0, description="tangential stiffness (mg/d); null = 2/7 kn")
+    gamma_n: float = Field(50.0, ge=0, description="normal damping (1/tau)")
+    gamma_t: float = Field(0.0, ge=0, description="tangential damping (1/tau)")
+    mu: float = Field(0.5, ge=0, le=10, description="particle-particle friction coefficient")
+    mu_wall: float = Field(0.5, ge=0, le=10, description="particle-wall friction coefficient")
+
+    @property
+    def kt_value(self) -> float:
+        return 2.0 / 7.0 * self.kn if self.kt is None else self.kt
+
+    @property
+    def has_friction(self) -> bool:
+        return self.mu > 0
+
+    @property
+    def wall_has_friction(self) -> bool:
+        return self.mu_wall > 0
+
+
+class Fill(Strict):
+    """Pour the N spheres from a height, inserted over time as in the paper."""
+
+    stage: Literal["fill"] = "fill"
+    height: float = Field(180.0, gt=0, description="top of the insertion region above the floor (d)")
+    thickness: float = Field(10.0, gt=0, description="height of the insertion region (d)")
+    volume_fraction: float = Field(0.3, gt=0, le=0.5, description="fix pour volume fraction per insertion")
+    max_time: float = Field(5_000.0, gt=0, description="cap on the pour (tau)")
+
+
+class Quiesce(Strict):
+    """Run until the kinetic energy per mobile particle falls below ke_threshold."""
+
+    ke_threshold: float = Field(1e-8, gt=0, description="quiescence criterion E_k per particle (mgd)")
+    max_time: float = Field(200.0, gt=0, description="cap on the stage (tau)")
+    check_every: float = Field(0.5, gt=0, description="interval between quiescence checks (tau)")
+
+
+class Settle(Quiesce):
+    stage: Literal["settle"] = "settle"
+
+
+class Relax(Quiesce):
+    stage: Literal["relax"] = "relax"
+
+
+class MoveWall(Strict):
+    """Slide the side wall along z at wall_velocity for a time or a distance, then stop it."""
+
+    stage: Literal["move_wall"] = "move_wall"
+    wall_velocity: float = Field(..., description="v_s (d/tau): > 0 moves up (+z), < 0 down")
+    time: Optional[float] = Field(None, gt=0, description="duration t_s of the movement (tau)")
+    distance: Optional[float] = Field(None, gt=0, description="wall travel Delta z (d)")
+
+    @model_validator(mode="after")
+    def _one_of_time_distance(self):
+        if self.wall_velocity == 0 or abs(self.wall_velocity) > 1.0:
+            raise ValueError(
+                f"wall_velocity = {self.wall_velocity} d/tau: must be nonzero with |v_s| <= 1 "
+                "(the paper spans 1e-5 ... 1e-1)"
+            )
+        if (self.time is None) == (self.distance is None):
+            raise ValueError("give exactly one of 'time' (tau) or 'distance' (d) for move_wall")
+        return self
+
+    @property
+    def duration(self) -> float:
+        """Duration of the movement (tau)."""
+        return self.time if self.time is not None else self.distance / abs(self.wall_velocity)
+
+    @property
+    def travel(self) -> float:
+        """Signed wall displacement at the end of the movement (d)."""
+        return self.wall_velocity * self.duration
+
+
+Stage = Annotated[Union[Fill, Settle, MoveWall, Relax], Field(discriminator="stage")]
+
+
+class ProfilesObs(Strict):
+    """Slab profiles: count, sigma_zz and side-wall friction per horizontal slab."""
+
+    slab: float = Field(1.0, gt=0, description="slab thickness dz (d)")
+    every: float = Field(10.0, gt=0, description="interval between profiles during wall movement (tau)")
+
+
+class ContactsObs(Strict):
+    """Per-contact forces (pair and wall) at the end of the listed stages, for zeta."""
+
+    at: list[Literal["settle", "move_wall", "relax"]] = ["settle", "move_wall", "relax"]
+
+
+class Observe(Strict):
+    thermo_every: float = Field(1.0, gt=0, description="interval of thermo/progress lines (tau)")
+    profiles: Optional[ProfilesObs] = ProfilesObs()
+    contacts: Optional[ContactsObs] = ContactsObs()
+    snapshots: bool = Field(True, description="dump positions at every stage end (dz, images)")
+    checkpoint_every: float = Field(50.0, gt=0, description="restart checkpoint interval (tau)")
+
+
+class Scene(Strict):
+    """One fully specified experiment: a container, its grains, contacts and protocol."""
+
+    particles: Particles = Particles()
+    container: Container = Container()
+    base: Base = Base()
+    contact: Contact = Contact()
+    timestep: float = Field(1e-4, gt=0, description="integration step dt (tau)")
+    seed: int = Field(58_712, ge=1, le=2**31 - 1, description="random seed (base and pour)")
+    protocol: list[Stage] = Field(
+        default_factory=lambda: [Fill(), Settle(), MoveWall(wall_velocity=1e-2, time=1e3), Relax()],
+        min_length=1,
+    )
+    observe: Observe = Observe()
+
+    @model_validator(mode="after")
+    def _check_scene(self):
+        _check_geometry(self)
+        _check_protocol(self.protocol)
+        _check_timestep(self)
+        return self
+
+    @property
+    def fill(self) -> Fill:
+        return next(s for s in self.protocol if isinstance(s, Fill))
+
+    def contact_times(self) -> list[physics.ContactTimes]:
+        """Pair and wall contact time scales at the stiffest expected contact."""
+        return contact_times(self)
+
+
+def contact_times(scene: Scene) -> list[physics.ContactTimes]:
+    c, p = scene.contact, scene.particles
+    pairs = [("particle-particle", p.mass / 2.0, p.diameter / 4.0), ("particle-wall", p.mass, p.diameter / 2.0)]
+    if c.model == "hooke":
+        return [physics.hooke_times(c.kn, c.gamma_n, m, kind) for kind, m, _ in pairs]
+    impact = physics.free_fall_speed(scene.fill.height) if _has_fill(scene) else 1.0
+    return [physics.hertz_times(c.kn, c.gamma_n, m, r, impact, kind) for kind, m, r in pairs]
+
+
+def _has_fill(scene: Scene) -> bool:
+    return any(isinstance(s, Fill) for s in scene.protocol)
+
+
+def _check_geometry(scene: Scene) -> None:
+    d, radius = scene.particles.diameter, scene.container.radius
+    if radius < 1.5 * d:
+        raise ValueError(f"container.radius = {radius} d: must be at least 1.5 particle diameters ({1.5 * d} d)")
+    if not _has_fill(scene):
+        return
+    fill = scene.fill
+    grain_volume = math.pi / 6 * d**3 * scene.particles.count
+    pile = grain_volume / (RANDOM_CLOSE_PACKING * math.pi * (radius - d / 2) ** 2)
+    room = fill.height - fill.thickness - scene.base.thickness
+    if pile >= room:
+        raise ValueError(
+            f"particles.count = {scene.particles.count} cannot fit: even at random close packing the "
+            f"pile would be {pile:.1f} d tall, but only {room:.1f} d lie between the base top and the "
+            f"bottom of the pour region (fill.height - fill.thickness); raise fill.height above "
+            f"{pile + fill.thickness + scene.base.thickness:.1f} d or lower the count"
+        )
+    if fill.thickness < d:
+        raise ValueError(f"fill.thickness = {fill.thickness} d: must be at least one diameter")
+
+
+def _check_protocol(protocol: list) -> None:
+    kinds = [s.stage for s in protocol]
+    if kinds.count("fill") > 1:
+        raise ValueError("protocol: at most one 'fill' stage")
+    if "fill" in kinds and kinds[0] != "fill":
+        raise ValueError(f"protocol: 'fill' must be the first stage (got {kinds})")
+    if kinds[0] != "fill":
+        raise ValueError(f"protocol: the first stage must be 'fill' (got '{kinds[0]}')")
+    if "move_wall" in kinds and "settle" not in kinds[: kinds.index("move_wall")]:
+        raise ValueError("protocol: a 'settle' stage must come between 'fill' and the first 'move_wall'")
+
+
+def _check_timestep(scene: Scene) -> None:
+    dt = scene.timestep
+    for t in contact_times(scene):
+        if dt > t.critical_timestep:
+            raise ValueError(
+                f"timestep = {dt:g} tau is above the stable limit {t.critical_timestep:.3g} tau of the "
+                f"{t.kind} contact (kn = {scene.contact.kn:g}, contact time {t.contact_time:.3g} tau); "
+                f"use timestep <= {t.critical_timestep:.3g}"
+            )
