@@ -9,7 +9,7 @@ validated float or int from the schema; no user string is ever pasted into a com
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import jinja2
@@ -19,6 +19,7 @@ from .schema import Fill, MoveWall, Quiesce, Scene
 
 PACKING_DECK = "packing.in"
 MOTION_DECK = "motion.in"
+RESUME_DECK = "resume.in"
 FINAL_RESTART = "final.restart"
 
 
@@ -55,6 +56,24 @@ class StagePlan:
     max_chunks: int = 0
     profile_steps: int = 0
     sample: dict | None = None
+    wall_z0: float = 0.0  # side-wall displacement (d) when the stage begins
+    resume: dict | None = None  # {"begin_step", "begin_time"} when continued from a checkpoint
+    skip_run: bool = False  # resumed after the stage's run: only its sample is left
+    dt: float = 1e-4  # tau
+
+    @property
+    def run_args(self) -> str:
+        """Arguments of the stage's ``run``: a step count, or an absolute end step when resumed."""
+        if self.resume:
+            return f"{self.resume['begin_step'] + self.max_steps} upto post no"
+        return f"{self.max_steps} post no"
+
+    @property
+    def wall_z1(self) -> float:
+        """Side-wall displacement (d) when the stage ends."""
+        if self.kind != "move_wall":
+            return self.wall_z0
+        return self.wall_z0 + self.spec.wall_velocity * self.max_steps * self.dt
 
 
 @dataclass(frozen=True)
@@ -88,6 +107,16 @@ def stage_labels(scene: Scene) -> list[str]:
         seen[s.stage] = seen.get(s.stage, 0) + 1
         labels.append(s.stage if seen[s.stage] == 1 else f"{s.stage}_{seen[s.stage]}")
     return labels
+
+
+def plan_stages(scene: Scene) -> list[StagePlan]:
+    """Every stage of the protocol, each knowing the wall displacement it starts from."""
+    plans, z0 = [], 0.0
+    for spec, label in zip(scene.protocol, stage_labels(scene)):
+        plan = replace(plan_stage(scene, spec, label), wall_z0=z0, dt=scene.timestep)
+        plans.append(plan)
+        z0 = plan.wall_z1
+    return plans
 
 
 def plan_stage(scene: Scene, spec, label: str) -> StagePlan:
@@ -139,17 +168,41 @@ def wall_context(scene: Scene) -> dict:
             "description": styles.wall_description(scene.contact), "contacts": contacts}
 
 
-def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None) -> Deck:
-    """Render the ``packing`` or ``motion`` deck of ``scene`` for the run ``run`` (name, hash)."""
+def deck_stages(scene: Scene, kind: str, resume: dict | None) -> list[StagePlan]:
+    """The stages a deck runs; a resumed deck starts inside its interrupted stage."""
+    n_packing = len(split_protocol(scene)[0])
+    plans = plan_stages(scene)
+    plans = plans[:n_packing] if kind == "packing" else plans[n_packing:]
+    if not resume:
+        return plans
+    labels = [p.label for p in plans]
+    if resume["stage"] not in labels:
+        raise ValueError(f"cannot resume: stage {resume['stage']!r} is not in the {kind} deck ({labels})")
+    plans = plans[labels.index(resume["stage"]):]
+    first = replace(plans[0], resume={"begin_step": resume["begin_step"], "begin_time": resume["begin_time"]},
+                    skip_run=bool(resume.get("completed")))
+    return [first, *plans[1:]]
+
+
+def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
+                resume: dict | None = None) -> Deck:
+    """Render the ``packing`` or ``motion`` deck of ``scene`` for the run ``run`` (name, hash).
+
+    ``resume`` ({"stage", "begin_step", "begin_time", "completed", "checkpoint"}) renders the
+    deck that continues an interrupted run from its checkpoint instead.
+    """
     from . import styles
 
-    packing, motion = split_protocol(scene)
-    labels = dict(zip(map(id, scene.protocol), stage_labels(scene)))
-    specs = packing if kind == "packing" else motion
-    plans = [plan_stage(scene, s, labels[id(s)]) for s in specs]
-    wall = wall_context(scene)
-    filename = PACKING_DECK if kind == "packing" else MOTION_DECK
+    plans = deck_stages(scene, kind, resume)
+    if resume:
+        restart = resume["checkpoint"]
+    first = plans[0]
+    moving = first.kind == "move_wall" and first.resume and not first.skip_run
+    wall = wall_context(scene) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
+    filename = RESUME_DECK if resume else (PACKING_DECK if kind == "packing" else MOTION_DECK)
     title = "packing: pour and settle" if kind == "packing" else "motion: move the side wall and relax"
+    if resume:
+        title += f" (resumed in {resume['stage']} from {Path(restart).name}, step {resume['step']})"
     deck = {"kind": kind, "filename": filename, "title": title, "restart": restart, "stages": plans,
             "final_restart": FINAL_RESTART,
             "thermo_steps": steps(scene.observe.thermo_every, scene.timestep),

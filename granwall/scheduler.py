@@ -227,8 +227,7 @@ def _directive_path(workdir: Path, filename: str) -> str:
     A relative name is resolved by the scheduler against the submission
     directory, which :func:`submit` sets to the job's workdir.
     """
-    path = str(workdir / filename)
-    return path if _DIRECTIVE_PATH_RE.fullmatch(path) else filename
+    return str(workdir / filename) if _DIRECTIVE_PATH_RE.fullmatch(str(workdir)) else filename
 
 
 def _slurm_directives(job: Job, deps: list[str]) -> list[str]:

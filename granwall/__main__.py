@@ -1,0 +1,5 @@
+"""``python -m granwall`` is the ``granwall`` command."""
+
+from .cli import main
+
+main()

@@ -1,0 +1,230 @@
+"""Campaigns: a YAML file of one scene plus optional sweep axes, expanded into runs.
+
+Each run is one state point (signac-style): a folder named readably plus a short hash of its
+resolved parameters, with those parameters stored beside the results. Runs that share a fill
+specification share one packing run, as in the paper (one poured packing, many wall moves).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from .render import split_protocol
+from .schema import Scene
+
+
+class CampaignError(ValueError):
+    """A campaign file that cannot run: the message names the field, the value and what is allowed."""
+
+
+class Sweep(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    mode: Literal["product", "zip"] = "product"
+    axes: dict[str, list[Any]] = Field(..., min_length=1)
+
+    @field_validator("axes")
+    @classmethod
+    def _non_empty(cls, axes):
+        for path, values in axes.items():
+            if not values:
+                raise ValueError(f"sweep axis '{path}' has no values")
+        return axes
+
+
+class CampaignFile(BaseModel):
+    """The top level of a campaign YAML: a name, the scene's fields, and an optional sweep."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+    name: str = Field(..., pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+    description: str = ""
+    sweep: Sweep | None = None
+
+
+@dataclass(frozen=True)
+class Run:
+    """One state point: its scene, its folder name and the packing it starts from."""
+
+    name: str
+    scene: Scene
+    hash: str
+    packing_hash: str
+    overrides: dict
+
+    @property
+    def folder(self) -> str:
+        return f"{self.name}-{self.hash}"
+
+    @property
+    def packing_folder(self) -> str:
+        return f"packing-{self.packing_hash}"
+
+    @property
+    def has_motion(self) -> bool:
+        return bool(split_protocol(self.scene)[1])
+
+
+@dataclass(frozen=True)
+class Campaign:
+    name: str
+    description: str
+    runs: list[Run]
+    source: dict
+
+    def packings(self) -> dict[str, Run]:
+        """One representative run per distinct packing hash (its fill and settle)."""
+        return {r.packing_hash: r for r in reversed(self.runs)}
+
+
+def digest(data: Any) -> str:
+    """A short stable hash of JSON-able ``data``."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:10]
+
+
+def packing_key(scene: Scene) -> dict:
+    """Everything that determines the original packing (not the wall movement)."""
+    dump = scene.model_dump(mode="json")
+    packing_stages, _ = split_protocol(scene)
+    dump["protocol"] = [s.model_dump(mode="json") for s in packing_stages]
+    dump["observe"] = {k: v for k, v in dump["observe"].items() if k != "checkpoint_every"}
+    return dump
+
+
+def format_errors(err: ValidationError, source: str, prefix: str = "") -> str:
+    """One line per problem: where, what value, what is allowed."""
+    lines = [f"{source}: invalid campaign ({err.error_count()} problem{'s' * (err.error_count() > 1)})"]
+    for e in err.errors():
+        loc = ".".join(str(p) for p in e["loc"] if not str(p).startswith("function-after"))
+        loc = ".".join(filter(None, [prefix, loc])) or "(top level)"
+        msg = e["msg"].removeprefix("Value error, ")
+        value = "" if e["type"] == "missing" else f" (got {e['input']!r})"
+        if e["type"] == "extra_forbidden":
+            msg, value = "unknown key", ""
+            allowed = _allowed_keys(Scene, [p for p in e["loc"][:-1] if not isinstance(p, int)])
+            if allowed:
+                msg += "; allowed: " + ", ".join(allowed)
+        lines.append(f"  - {loc}: {msg}{value}")
+    return "\n".join(lines)
+
+
+def _allowed_keys(model: type[BaseModel], loc: list) -> list[str]:
+    """Field names of the model that ``loc`` points into (protocol stages by their kind)."""
+    from . import schema
+
+    stages = {"fill": schema.Fill, "settle": schema.Settle, "move_wall": schema.MoveWall, "relax": schema.Relax}
+    for key in loc:
+        if key in stages or key == "protocol":
+            model = stages.get(key, model)
+            continue
+        field = model.model_fields.get(key)
+        inner = [a for a in getattr(field.annotation, "__args__", (field.annotation,)) if isinstance(a, type)
+                 and issubclass(a, BaseModel)] if field else []
+        if not inner:
+            return []
+        model = inner[0]
+    return list(model.model_fields)
+
+
+def load(path: str | Path) -> Campaign:
+    """Read, validate and expand a campaign file; raise CampaignError before anything runs."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise CampaignError(f"{path}: no such campaign file") from None
+    except yaml.YAMLError as exc:
+        raise CampaignError(f"{path}: not valid YAML: {exc}") from None
+    return from_dict(raw, source=str(path))
+
+
+def from_dict(raw: Any, source: str = "<campaign>") -> Campaign:
+    if not isinstance(raw, dict):
+        raise CampaignError(f"{source}: the top level must be a mapping with 'name' and scene fields")
+    try:
+        top = CampaignFile.model_validate({k: raw[k] for k in ("name", "description", "sweep") if k in raw})
+    except ValidationError as err:
+        raise CampaignError(format_errors(err, source)) from None
+    scene_raw = {k: v for k, v in raw.items() if k not in ("name", "description", "sweep")}
+    base = _validate_scene(scene_raw, source)
+    points = expand(top.sweep, source) if top.sweep else [{}]
+    runs = [_make_run(top.name, base, point, source) for point in points]
+    if len({r.folder for r in runs}) != len(runs):
+        raise CampaignError(f"{source}: sweep produces duplicate runs (the same parameters twice)")
+    return Campaign(top.name, top.description, runs, raw)
+
+
+def expand(sweep: Sweep, source: str) -> list[dict]:
+    """The sweep's state points: {axis path: value} dicts, as a product or zipped."""
+    paths, values = list(sweep.axes), list(sweep.axes.values())
+    if sweep.mode == "zip":
+        lengths = {len(v) for v in values}
+        if len(lengths) > 1:
+            raise CampaignError(f"{source}: sweep.mode 'zip' needs axes of equal length (got "
+                                + ", ".join(f"{p}: {len(v)}" for p, v in sweep.axes.items()) + ")")
+        combos = zip(*values)
+    else:
+        combos = itertools.product(*values)
+    return [dict(zip(paths, combo)) for combo in combos]
+
+
+def _validate_scene(data: dict, source: str, prefix: str = "") -> Scene:
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as err:
+        raise CampaignError(format_errors(err, source, prefix)) from None
+
+
+def _make_run(campaign: str, base: Scene, point: dict, source: str) -> Run:
+    data = base.model_dump(mode="json")
+    for path, value in point.items():
+        _set_path(data, path, value, source)
+    where = ", ".join(f"{p}={v!r}" for p, v in point.items())
+    scene = _validate_scene(data, f"{source} (sweep point {where})") if point else base
+    name = "_".join([campaign] + [_short(p, v) for p, v in point.items()])
+    return Run(name, scene, digest(scene.model_dump(mode="json")), digest(packing_key(scene)), dict(point))
+
+
+def _set_path(data: dict, path: str, value: Any, source: str) -> None:
+    """Set ``data[a][b]...`` for the dotted ``path``; protocol stages by kind or by index."""
+    keys = path.split(".")
+    node: Any = data
+    for i, key in enumerate(keys[:-1]):
+        node = _child(node, key, path, source)
+    last = keys[-1]
+    if not isinstance(node, dict) or last not in node:
+        raise CampaignError(f"{source}: sweep axis '{path}': no field '{last}' there")
+    node[last] = value
+    if node.get("stage") == "move_wall" and last in ("time", "distance"):
+        node["distance" if last == "time" else "time"] = None  # one of time / distance
+
+
+def _child(node: Any, key: str, path: str, source: str) -> Any:
+    if isinstance(node, list):
+        if key.isdigit() and int(key) < len(node):
+            return node[int(key)]
+        for item in node:
+            if isinstance(item, dict) and item.get("stage") == key:
+                return item
+        raise CampaignError(f"{source}: sweep axis '{path}': no protocol stage '{key}'")
+    if isinstance(node, dict) and isinstance(node.get(key), (dict, list)):
+        return node[key]
+    raise CampaignError(f"{source}: sweep axis '{path}': '{key}' is not a section of the scene")
+
+
+_SHORT = {"wall_velocity": "v", "time": "t", "distance": "dz", "count": "N", "radius": "R", "timestep": "dt"}
+
+
+def _short(path: str, value: Any) -> str:
+    key = path.split(".")[-1]
+    text = f"{value:+.0e}" if key == "wall_velocity" else (f"{value:g}" if isinstance(value, float) else str(value))
+    return re.sub(r"[^A-Za-z0-9.+-]", "", f"{_SHORT.get(key, key)}{text}")

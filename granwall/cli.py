@@ -1,0 +1,172 @@
+"""The ``granwall`` command line: check, render, run, status, analyze, submit, exec."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+from rich.console import Console
+
+from . import __version__
+from .campaign import CampaignError, load
+from .runner import RunError
+
+console = Console(stderr=True)
+
+
+def _load(path: str):
+    try:
+        return load(path)
+    except CampaignError as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(2)
+
+
+def _outdir(campaign, output: str | None) -> Path:
+    return Path(output) if output else Path("runs") / campaign.name
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="granwall")
+def main():
+    """granwall: granular packings with moving side walls in LAMMPS.
+
+    A campaign YAML describes the container, grains, contacts and protocol (fill, settle,
+    move_wall, relax) and optionally a sweep. granwall validates it, renders LAMMPS decks,
+    runs them (one core, MPI, or a batch queue) and analyses the stress and contact forces.
+    """
+
+
+@main.command()
+@click.argument("campaign", type=click.Path(dir_okay=False))
+def check(campaign):
+    """Validate CAMPAIGN and print its runs, contact time scales and estimated cost."""
+    from .plan import describe
+
+    click.echo(describe(_load(campaign)))
+
+
+@main.command()
+@click.argument("campaign", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(file_okay=False), help="output folder [runs/<name>]")
+def render(campaign, output):
+    """Write the run folders of CAMPAIGN (decks, params.json, manifest.json) without running.
+
+    Each deck runs by hand with `lmp -in packing.in` (then `lmp -in motion.in` in the
+    motion folder).
+    """
+    from .pipeline import locked, prepare_all
+    from .plan import describe
+
+    camp = _load(campaign)
+    outdir = _outdir(camp, output)
+    click.echo(describe(camp))
+    try:
+        with locked(outdir):
+            pairs = prepare_all(camp, outdir)
+    except CampaignError as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(2)
+    for packing, motion in pairs:
+        console.print(f"  {packing / 'packing.in'}" + (f"\n  {motion / 'motion.in'}" if motion else ""))
+
+
+@main.command()
+@click.argument("campaign", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(file_okay=False), help="output folder [runs/<name>]")
+@click.option("-j", "--jobs", default=1, show_default=True, help="independent runs in parallel")
+@click.option("--mpi", default=1, show_default=True, help="MPI ranks per run (mpirun -np K lmp)")
+@click.option("--omp", default=1, show_default=True, help="OpenMP threads per rank (-sf omp)")
+@click.option("--dry-run", is_flag=True, help="validate and show the plan; write and run nothing")
+@click.option("--resume", is_flag=True, help="continue interrupted runs from their last checkpoint")
+def run(campaign, output, jobs, mpi, omp, dry_run, resume):
+    """Run every unfinished run of CAMPAIGN; finished runs are skipped.
+
+    The fill and settle stages run once per distinct packing; every wall-motion run starts
+    from that packing's restart file. Progress shows stage, step, simulated time and ETA.
+    """
+    from .pipeline import run_campaign
+    from .plan import describe
+    from .progress import RunProgress
+
+    camp = _load(campaign)
+    click.echo(describe(camp))
+    if dry_run:
+        return
+    outdir = _outdir(camp, output)
+    try:
+        with RunProgress(console) as bar:
+            outcome = run_campaign(camp, outdir, jobs=jobs, mpi=mpi, omp=omp, on_progress=bar.update,
+                                   resume=resume)
+    except CampaignError as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(2)
+    console.print(f"{outdir}: {len(outcome.done)} done, {len(outcome.skipped)} already done, "
+                  f"{len(outcome.failed)} failed", highlight=False)
+    for name, reason in outcome.failed.items():
+        console.print(f"[bold red]failed[/] {name}: {reason}", highlight=False)
+    sys.exit(1 if outcome.failed else 0)
+
+
+@main.command("exec")
+@click.argument("folder", type=click.Path(file_okay=False, exists=True))
+@click.option("--mpi", default=1, show_default=True, help="MPI ranks")
+@click.option("--omp", default=1, show_default=True, help="OpenMP threads per rank")
+@click.option("--launcher", default=None, help="MPI launcher for --mpi > 1 (e.g. srun) [the wheel's mpirun]")
+@click.option("--lmp", "lmp_exe", default=None, help="LAMMPS executable for --mpi > 1 [the wheel's lmp]")
+def exec_(folder, mpi, omp, launcher, lmp_exe):
+    """Run one prepared run FOLDER (what batch jobs call)."""
+    from .runner import execute
+
+    try:
+        manifest = execute(Path(folder), mpi=mpi, omp=omp, launcher=launcher, lmp=lmp_exe)
+    except RunError as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(1)
+    console.print(f"{folder}: {manifest['status']} in {manifest['wall_seconds']} s", highlight=False)
+
+
+@main.command()
+@click.argument("outdir", type=click.Path(file_okay=False, exists=True))
+def status(outdir):
+    """Table of the runs under OUTDIR: stage, progress, state, elapsed time."""
+    from .progress import status_table
+
+    console.print(status_table(Path(outdir)))
+
+
+@main.command()
+@click.argument("outdir", type=click.Path(file_okay=False, exists=True))
+@click.option("-o", "--output", type=click.Path(file_okay=False), help="analysis folder [OUTDIR/analysis]")
+def analyze(outdir, output):
+    """Read every run under OUTDIR into tables, the paper's figures and a report page."""
+    from .report import analyze as run_analysis
+
+    report = run_analysis(Path(outdir), Path(output) if output else None)
+    console.print(f"report: {report}", highlight=False)
+
+
+@main.command()
+@click.argument("campaign", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(file_okay=False), help="output folder [runs/<name>]")
+@click.option("--scheduler", type=click.Choice(["slurm", "pbs", "lsf", "local"]), required=True)
+@click.option("--dry-run", is_flag=True, help="print the job scripts, submit nothing")
+@click.option("--nodes", default=1, show_default=True)
+@click.option("--tasks", default=1, show_default=True, help="MPI ranks per run")
+@click.option("--cpus-per-task", default=1, show_default=True, help="OpenMP threads per rank")
+@click.option("--walltime", default="24:00:00", show_default=True)
+@click.option("--partition", default=None)
+@click.option("--account", default=None)
+@click.option("--launcher", default=None, help="MPI launcher inside the job (mpirun, srun) [mpirun]")
+@click.option("--lmp", "lmp_exe", default=None, help="a cluster's own LAMMPS executable [the wheel's]")
+def submit(campaign, output, scheduler, dry_run, **resources):
+    """Submit CAMPAIGN to a batch queue: the packing job first, motion jobs after it."""
+    from .batch import submit_campaign
+
+    camp = _load(campaign)
+    try:
+        submit_campaign(camp, _outdir(camp, output), scheduler, dry_run, console=console, **resources)
+    except (CampaignError, RuntimeError, ValueError) as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(2)

@@ -1,0 +1,183 @@
+"""Figures in the style of Landry & Grest, PRE 69, 031303: Fig. 1 (snapshot), Figs. 2-5, 7
+(sigma_zz profiles, mg/d^2, against height z, d), Fig. 6 (Janssen length and kappa against wall
+velocity), Figs. 8-9 (dz histograms and r-z maps), Fig. 10 (zeta distributions), plus the force
+balance and the pile height over the wall movement. Each function saves PNG and PDF.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+from . import fits  # noqa: E402
+
+SIGMA_LABEL = r"$\sigma_{zz}$ ($mg/d^2$)"
+Z_LABEL = r"$z$ ($d$)"
+ZETA_STYLES = {"bulk": "-", "wall": "--", "wall_top": "-."}
+ZETA_NAMES = {"bulk": "bulk", "wall": "wall", "wall_top": "wall top"}
+
+
+def save(fig, stem: Path) -> list[Path]:
+    """Write ``stem``.png (150 dpi) and ``stem``.pdf; close the figure; return both paths."""
+    paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
+    fig.tight_layout()
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    plt.close(fig)
+    return paths
+
+
+def velocity_text(v: float | None) -> str:
+    """'v_s = 1e-2 d/tau' for a legend or title; 'packing' for None."""
+    return "original packing" if v is None else rf"$v_s = {v:.3g}\,d/\tau$"
+
+
+def snapshot(panels: list[tuple[str, object]], initial, radius: float, stem: Path,
+             band: float = 10.0, slice_half: float = 1.0) -> list[Path]:
+    """Fig. 1: side views (x, z) of the slice |y| < slice_half (d) of each (title, Snapshot);
+    mobile grains coloured by alternating bands of initial height (``band`` d wide), base grains blue."""
+    start = dict(zip(initial.ids, initial.positions[:, 2]))
+    fig, axes = plt.subplots(1, len(panels), figsize=(2.2 * len(panels) + 1, 6), sharey=True, squeeze=False)
+    for ax, (title, snap) in zip(axes[0], panels):
+        sel = np.abs(snap.positions[:, 1]) < slice_half
+        z_init = np.array([start.get(i, np.nan) for i in snap.ids[sel]])
+        colour = np.where(np.floor(np.nan_to_num(z_init) / band) % 2 == 0, "tab:red", "tab:green")
+        colour = np.where(snap.types[sel] == 2, "tab:blue", colour)
+        circles = [Circle((x, z), r) for x, z, r in zip(snap.positions[sel, 0], snap.positions[sel, 2],
+                                                        snap.radius[sel])]
+        ax.add_collection(PatchCollection(circles, facecolors=colour, edgecolors="k", linewidths=0.2))
+        ax.axvline(-radius, color="0.3")
+        ax.axvline(radius, color="0.3")
+        ax.set_xlim(-radius - 0.5, radius + 0.5)
+        ax.set_ylim(0, max(snap.positions[:, 2].max() + 2, 5))
+        ax.set_aspect("equal")
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel(r"$x$ ($d$)")
+    axes[0][0].set_ylabel(Z_LABEL)
+    return save(fig, stem)
+
+
+def profiles(curves: list[dict], stem: Path, title: str = "") -> list[Path]:
+    """Figs. 2-5, 7: sigma_zz against z. Each curve: {z, sigma_zz, label} and optional fit
+    {"janssen": ProfileFit} drawn dotted over its fitted range."""
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for c in curves:
+        line, = ax.plot(c["z"], c["sigma_zz"], marker="o", ms=2.5, lw=1, label=c["label"])
+        fit = (c.get("fit") or {}).get("janssen")
+        if isinstance(fit, fits.ProfileFit):
+            z = np.linspace(fit.z_range[0], fit.fixed["z0"], 100)
+            model = fits.janssen(fit.fixed["z0"] - z, fit.params["janssen_length"], fit.fixed["rho_g"])
+            ax.plot(z, model, ":", color=line.get_color(), lw=1.5,
+                    label=rf"Janssen fit, $l$ = {fit.params['janssen_length']:.3g} $d$, $\kappa$ = {fit.kappa:.2f}")
+    ax.set_xlabel(Z_LABEL)
+    ax.set_ylabel(SIGMA_LABEL)
+    ax.set_ylim(bottom=0)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7)
+    return save(fig, stem)
+
+
+def kappa_plot(rows: list[dict], stem: Path) -> list[Path]:
+    """Fig. 6: Janssen length l (d) and kappa against |v_s| (d/tau), up (+z) and down (-z) moves."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5, 5.5), sharex=True)
+    for sign, marker, name in ((1, "o", "up (+z)"), (-1, "v", "down (-z)")):
+        sel = [r for r in rows if np.sign(r["wall_velocity"]) == sign and r.get("janssen_length") is not None]
+        if not sel:
+            continue
+        v = [abs(r["wall_velocity"]) for r in sel]
+        a1.plot(v, [r["janssen_length"] for r in sel], marker, label=name)
+        a2.plot(v, [r["kappa"] for r in sel], marker, label=name)
+    a1.set_ylabel(r"Janssen length $l$ ($d$)")
+    a2.set_ylabel(r"$\kappa = R / 2\mu_w l$")
+    a2.set_xlabel(r"$|v_s|$ ($d/\tau$)")
+    a2.set_xscale("log")
+    a1.legend(fontsize=8)
+    a1.set_title("after wall movement and relaxation", fontsize=10)
+    return save(fig, stem)
+
+
+def dz_figure(panels: list[dict], radius: float, stem: Path, title: str = "") -> list[Path]:
+    """Figs. 8-9: per interval, a histogram of dz/d and an r-z map of the mean dz (d).
+    Each panel: {label, hist (bin_lo, bin_hi, density), map (r_lo, r_hi, z_lo, z_hi, mean_dz)}."""
+    fig, axes = plt.subplots(2, len(panels), figsize=(4 * len(panels), 6.5), squeeze=False)
+    for col, p in enumerate(panels):
+        h = p["hist"]
+        ax = axes[0][col]
+        ax.stairs(h["density"], np.append(h["bin_lo"].to_numpy(), h["bin_hi"].iloc[-1]), fill=True, alpha=0.7)
+        ax.set_yscale("log")
+        ax.set_xlabel(r"$\delta z / d$")
+        ax.set_ylabel(r"$P(\delta z)$ ($1/d$)")
+        ax.set_title(p["label"], fontsize=9)
+        _dz_map(axes[1][col], p["map"], radius)
+    fig.suptitle(title, fontsize=10)
+    return save(fig, stem)
+
+
+def _dz_map(ax, table, radius: float) -> None:
+    ax.set_xlabel(r"initial $r$ ($d$)")
+    ax.set_ylabel(r"initial $z$ ($d$)")
+    if table is None or len(table) == 0:
+        ax.text(0.5, 0.5, "no grains in range", transform=ax.transAxes, ha="center")
+        return
+    r = np.unique(np.append(table["r_lo"], table["r_hi"]))
+    z = np.unique(np.append(table["z_lo"], table["z_hi"]))
+    grid = table["mean_dz"].to_numpy().reshape(len(r) - 1, len(z) - 1)
+    lim = np.nanmax(np.abs(grid)) if np.isfinite(grid).any() else 1.0
+    mesh = ax.pcolormesh(r, z, grid.T, cmap="coolwarm", vmin=-lim, vmax=lim)
+    ax.figure.colorbar(mesh, ax=ax, label=r"mean $\delta z$ ($d$)")
+    ax.set_xlim(0, radius)
+
+
+def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
+    """Fig. 10: P(zeta) of bulk (solid), wall (dashed), wall top (dot-dashed) contacts per panel.
+    Each panel: {label, hists: {region: table with bin_lo, bin_hi, density}}."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.4), squeeze=False, sharey=True)
+    for ax, p in zip(axes[0], panels):
+        for region, h in p["hists"].items():
+            if h["count"].sum() == 0:
+                continue
+            centre = (h["bin_lo"] + h["bin_hi"]) / 2
+            ax.plot(centre, h["density"], ZETA_STYLES[region], label=f"{ZETA_NAMES[region]} (n={h['count'].sum()})")
+        ax.set_xlabel(r"$\zeta = F_t / \mu F_n$")
+        ax.set_title(p["label"], fontsize=9)
+        ax.legend(fontsize=7)
+    axes[0][0].set_ylabel(r"$P(\zeta)$")
+    return save(fig, stem)
+
+
+def balance_figure(curves: list[dict], stem: Path, title: str = "") -> list[Path]:
+    """Force through the horizontal plane (mg) from the stress (points) and from the weight above
+    minus the wall force above (lines), against z (d). Each curve: {label, z, force_stress, force_balance}."""
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for c in curves:
+        line, = ax.plot(c["z"], c["force_stress"], "o", ms=3, label=f"{c['label']}: $-\\Sigma s_{{zz}}/dz$")
+        ax.plot(c["z"], c["force_balance"], "-", color=line.get_color(), label=f"{c['label']}: weight - wall")
+    ax.set_xlabel(Z_LABEL)
+    ax.set_ylabel("vertical force through the plane ($mg$)")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7)
+    return save(fig, stem)
+
+
+def series_figure(rows: list[dict], stem: Path) -> list[Path]:
+    """Pile height z0 (d), saturation stress (mg/d^2) and packing fraction against the wall travel
+    Delta z (d) during the movement; rows: {label, travel, pile_height, sigma_base, packing_fraction}."""
+    fig, axes = plt.subplots(3, 1, figsize=(5.5, 7), sharex=True)
+    for label in dict.fromkeys(r["label"] for r in rows):
+        sel = [r for r in rows if r["label"] == label]
+        x = [abs(r["travel"]) for r in sel]
+        for ax, key in zip(axes, ("pile_height", "sigma_base", "packing_fraction")):
+            ax.plot(x, [r[key] for r in sel], "o-", ms=3, label=label)
+    axes[0].set_ylabel(r"pile height $z_0$ ($d$)")
+    axes[1].set_ylabel(r"$\sigma_{zz}$ near the base ($mg/d^2$)")
+    axes[2].set_ylabel(r"packing fraction $\phi$")
+    axes[2].set_xlabel(r"wall travel $|\Delta z|$ ($d$)")
+    axes[0].legend(fontsize=7)
+    return save(fig, stem)

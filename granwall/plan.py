@@ -1,0 +1,72 @@
+"""What a campaign will do, before it does it: runs, contact time scales, warnings, cost.
+
+Cost estimates use the throughput measured on a 2-core development machine (see
+benchmarks/README.md): ~4 M atom-steps/s per core for a dense packing with both walls.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import physics
+from .campaign import Campaign
+from .render import split_protocol
+from .schema import Fill, MoveWall, Quiesce, Scene
+
+#: Measured throughput (atom-steps per second per core), benchmarks/README.md.
+ATOM_STEPS_PER_SECOND = 4.0e6
+
+
+def fill_time(scene: Scene, fill: Fill) -> float:
+    """Rough duration (tau) of a pour: insertions spaced by the fall through the region, plus the drop."""
+    d = scene.particles.diameter
+    r = scene.container.radius - d
+    per_insertion = fill.volume_fraction * math.pi * r**2 * fill.thickness / (math.pi / 6 * d**3)
+    interval = math.sqrt(2 * fill.thickness)
+    return math.ceil(scene.particles.count / max(per_insertion, 1)) * interval + math.sqrt(2 * fill.height)
+
+
+def stage_time(scene: Scene, stage) -> float:
+    """Duration (tau) of a stage; quiescence stages count at their cap (an upper bound)."""
+    if isinstance(stage, Fill):
+        return min(fill_time(scene, stage), stage.max_time)
+    if isinstance(stage, MoveWall):
+        return stage.duration
+    if isinstance(stage, Quiesce):
+        return stage.max_time
+    return 0.0
+
+
+def core_seconds(scene: Scene, stages) -> float:
+    atoms = scene.particles.count * 1.1  # + the base
+    return sum(stage_time(scene, s) / scene.timestep for s in stages) * atoms / ATOM_STEPS_PER_SECOND
+
+
+def warnings(scene: Scene) -> list[str]:
+    out = []
+    for t in scene.contact_times():
+        n = t.steps_per_contact(scene.timestep)
+        if n < physics.MIN_STEPS_PER_CONTACT:
+            out.append(f"only {n:.0f} steps per {t.kind} contact (< {physics.MIN_STEPS_PER_CONTACT}): "
+                       "collisions are integrated coarsely")
+    return out
+
+
+def describe(campaign: Campaign) -> str:
+    """A readable plan of ``campaign``."""
+    lines = [f"campaign {campaign.name}: {len(campaign.runs)} run(s), {len(campaign.packings())} packing(s)"]
+    scene = campaign.runs[0].scene
+    for t in scene.contact_times():
+        lines.append(f"  {t.kind}: contact time {t.contact_time:.3g} tau = {t.steps_per_contact(scene.timestep):.0f} "
+                     f"steps, restitution {t.restitution:.3f}, stable dt <= {t.critical_timestep:.3g} tau")
+    lines += [f"  warning: {w}" for w in warnings(scene)]
+    for key, run in campaign.packings().items():
+        stages, _ = split_protocol(run.scene)
+        lines.append(f"  packing-{key}: N = {run.scene.particles.count}, R = {run.scene.container.radius} d, "
+                     f"at most ~{core_seconds(run.scene, stages) / 3600:.2g} core-hours")
+    for run in campaign.runs:
+        _, motion = split_protocol(run.scene)
+        if motion:
+            lines.append(f"  {run.folder}: {' -> '.join(s.stage for s in motion)}, "
+                         f"at most ~{core_seconds(run.scene, motion) / 3600:.2g} core-hours")
+    return "\n".join(lines)

@@ -1,0 +1,295 @@
+"""Reading a run folder: manifest, parameters, slab profiles, thermo log, contact and atom dumps.
+
+Units are LAMMPS ``lj`` with d = m = g = 1: lengths in d, times in tau, forces in mg. Nothing
+here writes: every reader opens its file read-only. Profile files are ``fix ave/time mode
+vector`` output (per slab: count, sum of the per-atom pair virial zz in mg d, sum of the side
+wall's vertical force in mg). The thermo columns of granwall decks are equal-style variables
+(``v_*``), which LAMMPS never normalises by the atom count; ``thermo_modify norm no`` is set
+too, so the log holds totals (see "A trap in reading totals" in the LAMMPS notes).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+#: Column names given to the side wall fix's per-atom array f_side_wall[1..7].
+WALL_COLUMNS = ["wall_flag", "wall_fx", "wall_fy", "wall_fz", "wall_cx", "wall_cy", "wall_cz"]
+#: The analysis folder inside OUTDIR; never a run.
+ANALYSIS = "analysis"
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run folder: ``manifest.json`` and ``params.json`` (the resolved granwall Scene)."""
+
+    path: Path
+    manifest: dict
+    params: dict
+
+    @property
+    def name(self) -> str:
+        return self.manifest.get("name") or self.path.name
+
+    @property
+    def kind(self) -> str:
+        return self.manifest.get("kind", "packing")
+
+    @property
+    def status(self) -> str:
+        return self.manifest.get("status", "unknown")
+
+    @property
+    def stages(self) -> list[dict]:
+        return list(self.manifest.get("stages") or [])
+
+    @property
+    def timestep(self) -> float:
+        """Integration step dt (tau)."""
+        return float(self.manifest.get("timestep") or self.params.get("timestep", 1e-4))
+
+    @property
+    def radius(self) -> float:
+        """Side wall radius R (d)."""
+        return float(self.params["container"]["radius"])
+
+    @property
+    def base_top(self) -> float:
+        """Top of the frozen rough base (d)."""
+        return float(self.params.get("base", {}).get("thickness", 2.0))
+
+    @property
+    def grain_mass(self) -> float:
+        """Mass of one grain (m): density (m/d^3) x pi/6 d^3."""
+        p = self.params.get("particles", {})
+        diameter = float(p.get("diameter", 1.0))
+        return float(p.get("density", 6.0 / math.pi)) * math.pi / 6.0 * diameter**3
+
+    @property
+    def diameter(self) -> float:
+        return float(self.params.get("particles", {}).get("diameter", 1.0))
+
+    @property
+    def mu(self) -> float:
+        return float(self.params.get("contact", {}).get("mu", 0.5))
+
+    @property
+    def mu_wall(self) -> float:
+        return float(self.params.get("contact", {}).get("mu_wall", 0.5))
+
+    @property
+    def slab(self) -> float:
+        """Profile slab thickness dz (d)."""
+        return float(((self.params.get("observe") or {}).get("profiles") or {}).get("slab", 1.0))
+
+    @property
+    def move(self) -> dict | None:
+        """The first move_wall stage of the protocol (wall_velocity in d/tau, time in tau); None for a
+        packing run (its params hold the whole scene, but its wall never moved)."""
+        if self.kind != "motion":
+            return None
+        return next((s for s in self.params.get("protocol", []) if s.get("stage") == "move_wall"), None)
+
+    @property
+    def wall_velocity(self) -> float | None:
+        """Wall velocity v_s (d/tau) of the first move_wall stage; None for a packing run."""
+        return None if self.move is None else float(self.move["wall_velocity"])
+
+    @property
+    def move_time(self) -> float | None:
+        """Duration t_s (tau) of the first wall movement."""
+        m = self.move
+        if m is None:
+            return None
+        return float(m["time"]) if m.get("time") else float(m["distance"]) / abs(float(m["wall_velocity"]))
+
+    def stage(self, label: str) -> dict | None:
+        return next((s for s in self.stages if s.get("label") == label), None)
+
+    def file(self, label: str, kind: str) -> Path:
+        """``<label>.<kind>`` in the run folder (kind: profile.dat, pairs.dump, atoms.dump, series.dat)."""
+        return self.path / f"{label}.{kind}"
+
+    def labels(self) -> list[str]:
+        """Stage labels (in order) that have a profile or atoms dump at their end."""
+        out = []
+        for s in self.stages:
+            label = s.get("label")
+            if label and (self.file(label, "profile.dat").exists() or self.file(label, "atoms.dump").exists()):
+                out.append(label)
+        return out
+
+    @cached_property
+    def log(self) -> pd.DataFrame:
+        path = self.path / "log.lammps"
+        return read_log(path) if path.exists() else pd.DataFrame()
+
+
+def read_json(path: Path) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+def load_run(path: Path) -> Run:
+    """The Run in folder ``path`` (both JSON files must exist)."""
+    path = Path(path)
+    return Run(path, read_json(path / "manifest.json"), read_json(path / "params.json"))
+
+
+def discover_runs(outdir: Path) -> list[Run]:
+    """Every run folder directly under ``outdir`` (those holding manifest.json and params.json)."""
+    runs = []
+    for folder in sorted(Path(outdir).iterdir()):
+        if folder.is_dir() and folder.name != ANALYSIS and (folder / "manifest.json").exists() \
+                and (folder / "params.json").exists():
+            runs.append(load_run(folder))
+    return runs
+
+
+@dataclass(frozen=True)
+class ProfileBlock:
+    """One block of a profile file: its step and per-slab columns slab (1-based), count,
+    szz (sum of per-atom pair virial zz, mg d, < 0 in compression), wall_fz (mg; NaN if absent)."""
+
+    step: int
+    table: pd.DataFrame
+
+
+def read_profile(path: Path) -> list[ProfileBlock]:
+    """All blocks of a ``fix ave/time mode vector`` profile or series file, in file order."""
+    lines = [ln.split() for ln in Path(path).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    blocks, i = [], 0
+    while i < len(lines):
+        step, nrows = int(lines[i][0]), int(lines[i][1])
+        rows = np.array(lines[i + 1:i + 1 + nrows], dtype=float)
+        i += 1 + nrows
+        if rows.size == 0:
+            rows = np.zeros((0, 4))
+        if rows.shape[1] < 4:
+            rows = np.column_stack([rows, np.full(len(rows), np.nan)])
+        table = pd.DataFrame({"slab": rows[:, 0].astype(int), "count": rows[:, 1],
+                              "szz": rows[:, 2], "wall_fz": rows[:, 3]})
+        blocks.append(ProfileBlock(step, table))
+    return blocks
+
+
+def read_log(path: Path) -> pd.DataFrame:
+    """Thermo rows of a LAMMPS log (all runs), one row per step (the last printing wins)."""
+    frames, header = [], None
+    rows: list[list[float]] = []
+    for line in Path(path).read_text(errors="replace").splitlines():
+        words = line.split()
+        if words[:1] == ["Step"]:
+            header, rows = words, []
+            continue
+        if header is None:
+            continue
+        if len(words) == len(header) and _numeric(words):
+            rows.append([float(w) for w in words])
+        else:
+            frames.append(pd.DataFrame(rows, columns=header))
+            header, rows = None, []
+    if header is not None:
+        frames.append(pd.DataFrame(rows, columns=header))
+    frames = [f for f in frames if len(f)]
+    if not frames:
+        return pd.DataFrame()
+    log = pd.concat(frames, ignore_index=True)
+    log["Step"] = log["Step"].astype(np.int64)
+    return log.drop_duplicates("Step", keep="last").sort_values("Step").reset_index(drop=True)
+
+
+def _numeric(words: list[str]) -> bool:
+    try:
+        [float(w) for w in words]
+    except ValueError:
+        return False
+    return True
+
+
+def thermo_at(log: pd.DataFrame, step: int) -> dict:
+    """The last thermo row at or before ``step`` as a dict (empty if none)."""
+    if log.empty:
+        return {}
+    rows = log[log["Step"] <= step]
+    return {} if rows.empty else rows.iloc[-1].to_dict()
+
+
+def _dump_sections(path: Path) -> tuple[list[str], dict[str, list[str]]]:
+    """Lines of the last snapshot of a LAMMPS dump: (column names, {ITEM name: lines})."""
+    text = Path(path).read_text().splitlines()
+    starts = [i for i, ln in enumerate(text) if ln.startswith("ITEM: TIMESTEP")]
+    text = text[starts[-1]:] if starts else text
+    sections, current = {}, None
+    for ln in text:
+        if ln.startswith("ITEM:"):
+            current = ln[6:].strip()
+            sections[current] = []
+        elif current is not None:
+            sections[current].append(ln)
+    key = next(k for k in sections if k.startswith(("ATOMS", "ENTRIES")))
+    return key.split()[1:], sections
+
+
+def _dump_frame(path: Path) -> pd.DataFrame:
+    columns, sections = _dump_sections(path)
+    key = next(k for k in sections if k.startswith(("ATOMS", "ENTRIES")))
+    data = np.array([ln.split() for ln in sections[key] if ln.strip()], dtype=float)
+    return pd.DataFrame(data.reshape(-1, len(columns)), columns=columns)
+
+
+def read_pairs(path: Path) -> pd.DataFrame:
+    """Pair contacts of a ``dump local`` file: id1 id2 (ints), fn (mg), ftx fty ftz, ft (mg)."""
+    pairs = _dump_frame(path)
+    return pairs.astype({"id1": np.int64, "id2": np.int64})
+
+
+def read_atoms(path: Path) -> pd.DataFrame:
+    """Atoms of a ``dump custom`` file in box coordinates (d), f_side_wall[i] renamed WALL_COLUMNS."""
+    atoms = _dump_frame(path)
+    atoms = atoms.rename(columns={f"f_side_wall[{i + 1}]": n for i, n in enumerate(WALL_COLUMNS)})
+    return atoms.astype({"id": np.int64, "type": np.int64}).sort_values("id").reset_index(drop=True)
+
+
+def box_lower_corner(path: Path) -> np.ndarray:
+    """(xlo, ylo, zlo) of the last snapshot's orthogonal box bounds (d)."""
+    _, sections = _dump_sections(path)
+    bounds = next(v for k, v in sections.items() if k.startswith("BOX BOUNDS"))
+    return np.array([float(line.split()[0]) for line in bounds[:3]])
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """Atom positions from MDAnalysis, shifted back to LAMMPS box coordinates (d), sorted by id."""
+
+    ids: np.ndarray
+    types: np.ndarray
+    positions: np.ndarray
+    radius: np.ndarray
+
+
+def read_snapshot(path: Path) -> Snapshot:
+    """Read an atoms dump with MDAnalysis' LAMMPS dump reader (``additional_columns`` radius).
+
+    MDAnalysis moves the box's lower corner to the origin; the corner is added back so the
+    cylinder axis is at x = y = 0 again. Positions are float32 in MDAnalysis, returned as float64.
+    """
+    import MDAnalysis as mda
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        u = mda.Universe(str(path), format="LAMMPSDUMP", additional_columns=["radius"],
+                         lammps_coordinate_convention="unscaled", atom_style="id type x y z")
+        ts = u.trajectory[-1]
+        positions = ts.positions.astype(float) + box_lower_corner(path)
+        radius = np.asarray(ts.data["radius"], dtype=float)
+        ids = u.atoms.ids.astype(np.int64)
+        types = u.atoms.types.astype(np.int64)
+    order = np.argsort(ids)
+    return Snapshot(ids[order], types[order], positions[order], radius[order])

@@ -1,0 +1,192 @@
+"""The numbers of an analysis: one run folder -> rows of the tidy tables.
+
+Tables (one row per ...): profiles (slab of a profile), force_balance and heights (profile),
+fits (profile x model), zeta_hist (bin), zeta_summary (stage end x region), dz_stats, dz_hist,
+dz_map (interval between snapshots) and runs (run). Every profile is keyed by run, source
+("stage": a stage end, "series": a block during the wall movement), label, block, step, time (tau;
+for series: since the movement began) and travel (the wall's displacement Delta z, d).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from . import observables as obs
+from .readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
+
+TABLES = ["runs", "profiles", "force_balance", "heights", "fits", "zeta_hist", "zeta_summary",
+          "dz_stats", "dz_hist", "dz_map"]
+
+
+class Collector:
+    """Rows of every table plus what the figures need, gathered run by run."""
+
+    def __init__(self):
+        self.rows = {name: [] for name in TABLES}
+        self.ends = {}  # run name -> {label: (profile, z0, fits)}
+        self.zeta = {}  # run name -> {label: {region: histogram}}
+        self.dz = {}  # run name -> (snapshots [(label, Snapshot)], panels)
+        self.series = []  # rows of the series figure
+
+    def add(self, table: str, rows) -> None:
+        self.rows[table].extend(rows if isinstance(rows, list) else [rows])
+
+    def frames(self) -> dict[str, pd.DataFrame]:
+        return {k: pd.DataFrame(v) for k, v in self.rows.items()}
+
+
+def stage_travel(run: Run, label: str) -> float:
+    """Wall displacement Delta z (d) accumulated by the end of stage ``label``."""
+    travel, moves = 0.0, iter(s for s in run.params.get("protocol", []) if s.get("stage") == "move_wall")
+    for s in run.stages:
+        if s.get("kind") == "move_wall" and run.kind == "motion":
+            m = next(moves, None)
+            if m:
+                duration = m["time"] if m.get("time") else m["distance"] / abs(m["wall_velocity"])
+                travel += m["wall_velocity"] * duration
+        if s.get("label") == label:
+            break
+    return travel
+
+
+def profile_blocks(run: Run):
+    """(source, label, block, step, time, travel, table) of every series block, then every stage end."""
+    v = run.wall_velocity or 0.0
+    series = run.file("move_wall", "series.dat")
+    if series.exists():
+        blocks = read_profile(series)
+        for k, block in enumerate(blocks):
+            t = (block.step - blocks[0].step) * run.timestep
+            yield "series", "move_wall", k, block.step, t, v * t, block.table
+    for label in run.labels():
+        path, stage = run.file(label, "profile.dat"), run.stage(label) or {}
+        if path.exists():
+            block = read_profile(path)[-1]
+            yield "stage", label, -1, block.step, stage.get("time", math.nan), stage_travel(run, label), block.table
+
+
+def analyze_profiles(run: Run, setup: obs.Setup, c: Collector) -> None:
+    """Profiles, force balance, heights and fits of every profile of ``run``."""
+    ends = c.ends.setdefault(run.name, {})
+    for source, label, k, step, t, travel, table in profile_blocks(run):
+        key = dict(run=run.name, source=source, label=label, block=k, step=step, time=t, travel=travel)
+        prof = obs.stress_profile(table, setup)
+        z0 = obs.pile_height(prof, setup)
+        phi = obs.packing_fraction(prof, setup, z0)
+        c.add("profiles", [key | r for r in prof.to_dict("records")])
+        thermo = thermo_at(run.log, step)
+        c.add("force_balance", key | obs.closure(prof, setup, z0) | obs.loads(prof, setup, thermo))
+        heights = dict(pile_height=z0, packing_fraction=phi, sigma_base=sigma_base(prof, setup),
+                       log_z_max=float(thermo.get("v_z_max", math.nan)))
+        c.add("heights", key | heights)
+        fitted = obs.fit_profile(prof, setup, z0, phi) if math.isfinite(z0) else {}
+        for model, fit in fitted.items():
+            c.add("fits", key | ({"model": model, "error": fit} if isinstance(fit, str) else fit.to_dict()))
+        if source == "stage":
+            ends[label] = (prof, z0, fitted)
+        if source == "series" or label == "move_wall":
+            c.series.append(dict(run=run.name, wall_velocity=run.wall_velocity, travel=travel, **heights))
+
+
+def sigma_base(prof: pd.DataFrame, setup: obs.Setup) -> float:
+    """Mean sigma_zz (mg/d^2) over the 5 d from 1 d above the base top: the saturation stress."""
+    try:
+        return obs.fits.saturation_stress_estimate(prof["z"], prof["sigma_zz"], setup.base_top + 1.0)
+    except ValueError:
+        return math.nan
+
+
+def analyze_contacts(run: Run, setup: obs.Setup, c: Collector) -> None:
+    """zeta histograms and summaries at every stage end that has an atoms dump."""
+    regions, panels = obs.ZetaRegions(), c.zeta.setdefault(run.name, {})
+    for label, (_, z0, _) in c.ends.get(run.name, {}).items():
+        atoms_path, pairs_path = run.file(label, "atoms.dump"), run.file(label, "pairs.dump")
+        if not atoms_path.exists() or not math.isfinite(z0):
+            continue
+        atoms = read_atoms(atoms_path)
+        pairs = read_pairs(pairs_path) if pairs_path.exists() else None
+        panels[label] = {}
+        for region, zeta in obs.zeta_sets(pairs, atoms, setup, z0, regions).items():
+            hist = obs.histogram(zeta, obs.ZETA_EDGES)
+            panels[label][region] = hist
+            key = dict(run=run.name, label=label, region=region)
+            c.add("zeta_hist", [key | r for r in hist.to_dict("records")])
+            c.add("zeta_summary", key | obs.zeta_summary(zeta, regions.coulomb))
+
+
+def snapshot_chain(run: Run, runs: dict[str, Run]) -> list[tuple[str, Path]]:
+    """(label, atoms dump) at each stage boundary; a motion run starts at its packing's last stage."""
+    chain = []
+    parent = runs.get(run.manifest.get("packing") or "")
+    if run.kind == "motion" and parent is not None:
+        chain += [(f"{parent.name}:{lb}", parent.file(lb, "atoms.dump")) for lb in parent.labels()[-1:]]
+    chain += [(lb, run.file(lb, "atoms.dump")) for lb in run.labels()]
+    return [(lb, p) for lb, p in chain if p.exists()]
+
+
+def analyze_motion(run: Run, runs: dict[str, Run], setup: obs.Setup, c: Collector) -> None:
+    """dz statistics, histograms and r-z maps between consecutive snapshots (read by MDAnalysis)."""
+    z0 = next((e[1] for e in c.ends.get(run.name, {}).values() if math.isfinite(e[1])), math.nan)
+    chain = snapshot_chain(run, runs)
+    if not chain or not math.isfinite(z0):
+        return
+    snaps = [(label, read_snapshot(path)) for label, path in chain]
+    cuts = obs.dz_cuts(setup, z0)
+    panels = []
+    for (a, before), (b, after) in zip(snaps, snaps[1:]):
+        disp = obs.displacements(before, after)
+        key = dict(run=run.name, interval=f"{a} -> {b}", z_start_min=cuts[0], z_image_max=cuts[1])
+        c.add("dz_stats", key | obs.dz_statistics(disp, cuts[0]))
+        dz = disp.loc[disp["z0"] >= cuts[0], "dz"]
+        hist = obs.histogram(dz, obs.dz_edges(dz.to_numpy()))
+        dzmap = obs.dz_map(disp, setup.radius, cuts)
+        c.add("dz_hist", [key | r for r in hist.to_dict("records")])
+        c.add("dz_map", [key | r for r in dzmap.to_dict("records")])
+        panels.append({"label": f"{a} $\\to$ {b}", "hist": hist, "map": dzmap})
+    c.dz[run.name] = (snaps, panels, z0)
+
+
+def run_row(run: Run, c: Collector) -> dict:
+    """Row of the runs table: wall velocity, fits, kappa, closure and zeta means at the last stage."""
+    row = dict(run=run.name, kind=run.kind, status=run.status, packing=run.manifest.get("packing"),
+               wall_velocity=run.wall_velocity, move_time=run.move_time)
+    ends = c.ends.get(run.name, {})
+    if run.status != "done" or not ends:
+        return row
+    label = list(ends)[-1]
+    _, z0, fitted = ends[label]
+    match = lambda r: r["run"] == run.name and r["label"] == label and r["source"] == "stage"  # noqa: E731
+    balance = next(r for r in c.rows["force_balance"] if match(r))
+    heights = next(r for r in c.rows["heights"] if match(r))
+    row.update(stage=label, travel=stage_travel(run, label), pile_height=z0,
+               packing_fraction=heights["packing_fraction"], sigma_base=heights["sigma_base"],
+               closure_rms=balance["closure_rms"], wall_fraction=balance["wall_fraction"])
+    for model, fit in fitted.items():
+        if not isinstance(fit, str):
+            row.update({f"{model}_l": fit.params["janssen_length"], f"{model}_kappa": fit.kappa,
+                        f"{model}_rms": fit.rms})
+            if model == "vanel_clement":
+                row["vanel_clement_a"] = fit.params["a"]
+    for s in c.rows["zeta_summary"]:
+        if s["run"] == run.name and s["label"] == label:
+            row[f"zeta_{s['region']}"] = s["mean"]
+            row[f"coulomb_{s['region']}"] = s["coulomb_fraction"]
+    state = run.stage(label) or {}
+    row.update(quiescent=state.get("quiescent"), ke_pp=state.get("ke_pp"))
+    return row
+
+
+def collect(runs: dict[str, Run]) -> Collector:
+    """Tables of every run; packing runs first (motion runs refer to them); not-done runs listed only."""
+    c = Collector()
+    for run in sorted(runs.values(), key=lambda r: (r.kind != "packing", r.name)):
+        if run.status == "done":
+            setup = obs.Setup.from_run(run)
+            analyze_profiles(run, setup, c)
+            analyze_contacts(run, setup, c)
+            analyze_motion(run, runs, setup, c)
+        c.add("runs", run_row(run, c))
+    return c

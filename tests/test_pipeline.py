@@ -1,0 +1,95 @@
+"""Real LAMMPS runs of small scenes through the whole pipeline: fill, settle, move, relax."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granwall import pipeline
+from granwall.campaign import CampaignError
+from scenes import run_small, small_campaign
+
+MOVE = {"wall_velocity": 0.1, "distance": 0.3}
+
+
+def read_atoms(path: Path) -> np.ndarray:
+    """Columns id type x y z radius vx vy vz ... of a granwall atoms dump, sorted by id."""
+    return np.loadtxt(path, skiprows=9)
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("small")
+    camp, outcome = run_small(out, move=MOVE)
+    return out, camp, outcome
+
+
+def manifest(folder: Path) -> dict:
+    return json.loads((folder / "manifest.json").read_text())
+
+
+def test_small_fill_settles_or_reports_the_cap(small_run):
+    out, camp, outcome = small_run
+    assert not outcome.failed, outcome.failed
+    packing = manifest(out / camp.runs[0].packing_folder)
+    assert packing["status"] == "done"
+    settle = next(s for s in packing["stages"] if s["label"] == "settle")
+    assert settle["quiescent"] == (settle["ke_pp"] <= 1e-8)  # reached, or honestly reported
+    assert packing["not_quiescent"] == ([] if settle["quiescent"] else ["settle"])
+    assert packing["versions"]["lammps"] == 20250722
+    fill = next(s for s in packing["stages"] if s["label"] == "fill")
+    assert fill["inserted"] == 200
+
+
+def test_no_atom_is_lost_and_the_base_never_moves(small_run):
+    out, camp, _ = small_run
+    before = read_atoms(out / camp.runs[0].packing_folder / "settle.atoms.dump")
+    after = read_atoms(out / camp.runs[0].folder / "relax.atoms.dump")
+    assert (before[:, 1] == 1).sum() == 200 and (after[:, 1] == 1).sum() == 200
+    base_before, base_after = before[before[:, 1] == 2], after[after[:, 1] == 2]
+    assert len(base_before) > 10
+    assert np.abs(base_after[:, 2:5] - base_before[:, 2:5]).max() < 1e-12
+    assert np.abs(base_after[:, 6:9]).max() == 0.0
+
+
+def test_motion_run_records_wall_travel_and_versions(small_run):
+    out, camp, _ = small_run
+    m = manifest(out / camp.runs[0].folder)
+    move = next(s for s in m["stages"] if s["kind"] == "move_wall")
+    assert move["wall_dz"] == pytest.approx(0.3)
+    assert move["end_step"] - move["begin_step"] == 30_000
+    assert m["packing"] == camp.runs[0].packing_folder and m["status"] == "done"
+    assert (out / camp.runs[0].folder / "move_wall.series.dat").exists()
+
+
+def test_rerun_skips_finished_runs(small_run):
+    out, camp, _ = small_run
+    outcome = pipeline.run_campaign(camp, out)
+    assert sorted(outcome.skipped) == sorted([camp.runs[0].packing_folder, camp.runs[0].folder])
+    assert not outcome.done and not outcome.failed
+
+
+def test_a_second_process_cannot_enter_a_locked_outdir(small_run):
+    out, camp, _ = small_run
+    with pipeline.locked(out):
+        with pytest.raises(CampaignError, match="in use by another granwall process"):
+            pipeline.run_campaign(camp, out)
+
+
+def test_a_failing_run_names_run_stage_and_reason_and_spares_the_others(tmp_path):
+    camp = small_campaign(count=60, sweep={"seed": [11, 12]}, settle_time=1.0)
+    pairs = pipeline.prepare_all(camp, tmp_path)
+    broken = pairs[0][0] / "packing.in"
+    text = broken.read_text()
+    broken.write_text(text.replace("fix             quiescent", "fix             nonsense all no/such/style\n"
+                                   "fix             quiescent", 1))
+    outcome = pipeline.run_campaign(camp, tmp_path, jobs=2)
+    failed = manifest(pairs[0][0])
+    assert failed["status"] == "failed" and failed["error"]["stage"] == "settle"
+    assert "no/such/style" in failed["error"]["reason"]
+    assert f"run {failed['name']} failed in stage 'settle'" in outcome.failed[pairs[0][0].name]
+    assert manifest(pairs[1][0])["status"] == "done"
+    assert broken.exists() and list(pairs[0][0].glob("log.*.failed"))
