@@ -133,7 +133,10 @@ def status(outdir):
     """Table of the runs under OUTDIR: stage, progress, state, elapsed time."""
     from .progress import status_table
 
-    console.print(status_table(Path(outdir)))
+    out = Console()
+    if not out.is_terminal:
+        out = Console(width=200)
+    out.print(status_table(Path(outdir)))
 
 
 @main.command()

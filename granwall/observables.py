@@ -195,7 +195,7 @@ def bulk_zeta(pairs: pd.DataFrame, atoms: pd.DataFrame, setup: Setup, z0: float,
     keep = ((r_a < setup.radius - regions.wall_margin) & (r_b < setup.radius - regions.wall_margin)
             & (a["type"].to_numpy() == 1) & (b["type"].to_numpy() == 1)
             & (f >= regions.middle[0]) & (f < regions.middle[1]) & (pairs["fn"].to_numpy() > 0))
-    return (pairs["ft"].to_numpy() / (setup.mu * pairs["fn"].to_numpy()))[keep]
+    return pairs["ft"].to_numpy()[keep] / (setup.mu * pairs["fn"].to_numpy()[keep])
 
 
 def wall_forces(atoms: pd.DataFrame) -> pd.DataFrame:
@@ -214,7 +214,7 @@ def wall_zeta(atoms: pd.DataFrame, setup: Setup, z0: float, band: tuple) -> np.n
     w = wall_forces(atoms)
     f = _height_fraction(w["z"], setup, z0)
     keep = (f >= band[0]) & (f < band[1]) & (w["fn"].to_numpy() > 0)
-    return (w["ft"].to_numpy() / (setup.mu_wall * w["fn"].to_numpy()))[keep]
+    return w["ft"].to_numpy()[keep] / (setup.mu_wall * w["fn"].to_numpy()[keep])
 
 
 def zeta_sets(pairs, atoms, setup: Setup, z0: float, regions: ZetaRegions = ZetaRegions()) -> dict:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from datetime import datetime, timezone
 from pathlib import Path
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -82,4 +83,6 @@ def _row(folder: Path, m: dict) -> list[str]:
         state = job_state(job) if status in ("pending", "missing") else ""
         note = f"{job['scheduler']} job {job['job_id']} {state} {note}".strip()
     elapsed = f"{m['wall_seconds']:.0f} s" if m.get("wall_seconds") else ""
+    if status == "running" and m.get("started"):
+        elapsed = f"{(datetime.now(timezone.utc) - datetime.fromisoformat(m['started'])).total_seconds():.0f} s"
     return [folder.name, m.get("kind", ""), status, stage, f"{100 * frac:.0f}%", elapsed, note]

@@ -186,13 +186,15 @@ def read_log(path: Path) -> pd.DataFrame:
     for line in Path(path).read_text(errors="replace").splitlines():
         words = line.split()
         if words[:1] == ["Step"]:
+            if header is not None:
+                frames.append(pd.DataFrame(rows, columns=header))
             header, rows = words, []
             continue
         if header is None:
             continue
         if len(words) == len(header) and _numeric(words):
             rows.append([float(w) for w in words])
-        else:
+        elif line.startswith("Loop time"):  # warnings inside a run are skipped, not an end
             frames.append(pd.DataFrame(rows, columns=header))
             header, rows = None, []
     if header is not None:

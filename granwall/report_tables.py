@@ -30,6 +30,7 @@ class Collector:
         self.zeta = {}  # run name -> {label: {region: histogram}}
         self.dz = {}  # run name -> (snapshots [(label, Snapshot)], panels)
         self.series = []  # rows of the series figure
+        self.setups = {}  # run name -> observables.Setup
 
     def add(self, table: str, rows) -> None:
         self.rows[table].extend(rows if isinstance(rows, list) else [rows])
@@ -184,7 +185,7 @@ def collect(runs: dict[str, Run]) -> Collector:
     c = Collector()
     for run in sorted(runs.values(), key=lambda r: (r.kind != "packing", r.name)):
         if run.status == "done":
-            setup = obs.Setup.from_run(run)
+            setup = c.setups[run.name] = obs.Setup.from_run(run)
             analyze_profiles(run, setup, c)
             analyze_contacts(run, setup, c)
             analyze_motion(run, runs, setup, c)

@@ -1,0 +1,85 @@
+"""Batch submission: job scripts, dependencies, and a tiny campaign through a real local Slurm."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from granwall.progress import status_table  # noqa: F401 - the status command's table
+
+CAMPAIGN = {
+    "name": "tiny",
+    "particles": {"count": 60},
+    "container": {"radius": 2.5},
+    "protocol": [{"stage": "fill", "height": 20.0, "thickness": 5.0},
+                 {"stage": "settle", "max_time": 2.0},
+                 {"stage": "move_wall", "wall_velocity": 0.1, "distance": 0.1},
+                 {"stage": "relax", "max_time": 1.0}],
+    "observe": {"profiles": {"slab": 1.0, "every": 0.5}, "checkpoint_every": 1.0},
+    "sweep": {"axes": {"protocol.move_wall.wall_velocity": [0.1, -0.1]}},
+}
+
+
+def granwall(*args, env=None, check=True) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "granwall", *map(str, args)], capture_output=True, text=True,
+                          env=env, check=check)
+
+
+@pytest.fixture
+def campaign_file(tmp_path: Path) -> Path:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(CAMPAIGN))
+    return path
+
+
+def test_dry_run_prints_scripts_with_dependencies_and_writes_nothing(campaign_file, tmp_path):
+    out = tmp_path / "out"
+    proc = granwall("submit", campaign_file, "-o", out, "--scheduler", "slurm", "--dry-run", "--tasks", "2",
+                    "--launcher", "srun", "--partition", "debug")
+    text = proc.stdout
+    assert text.count("#!/bin/bash") == 3  # one packing job, two motion jobs
+    assert text.count("--dependency=afterok:<id:tiny.packing-") == 2
+    assert "#SBATCH --partition=debug" in text and "--launcher srun" in text and "--mpi 2" in text
+    assert not out.exists()
+
+
+def wait_done(out: Path, folders: list[str], timeout: float = 240.0) -> dict[str, dict]:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        manifests = {f: json.loads((out / f / "manifest.json").read_text()) for f in folders}
+        states = {m["status"] for m in manifests.values()}
+        if states <= {"done", "failed"}:
+            return manifests
+        time.sleep(1.0)
+    raise AssertionError(f"jobs not finished after {timeout} s: {states}")
+
+
+@pytest.mark.slurm
+def test_campaign_through_a_real_slurm(slurm, campaign_file, tmp_path):
+    out = tmp_path / "out"
+    proc = granwall("submit", campaign_file, "-o", out, "--scheduler", "slurm", "--walltime", "00:10:00",
+                    "--partition", slurm.partition, env=slurm.env)
+    assert proc.stderr.count("submitted") == 3, proc.stderr
+    folders = sorted(p.parent.name for p in out.glob("*/manifest.json"))
+    jobs = {f: json.loads((out / f / "job.json").read_text()) for f in folders}
+    packing = next(f for f in folders if f.startswith("packing-"))
+    assert all(jobs[f]["after"] == [f"tiny.{packing}"] for f in folders if f != packing)
+    manifests = wait_done(out, folders)
+    assert {m["status"] for m in manifests.values()} == {"done"}, {f: m.get("error") for f, m in manifests.items()}
+    for folder, m in manifests.items():
+        assert m["batch_job"] == {"scheduler": "slurm", "job_id": jobs[folder]["job_id"]}
+    motions = [m for f, m in manifests.items() if f != packing]
+    assert all(m["started"] >= manifests[packing]["finished"] for m in motions)  # after the packing job
+    for m in motions:
+        move = next(s for s in m["stages"] if s["kind"] == "move_wall")
+        assert move["wall_dz"] == pytest.approx(0.1 * (1 if m["overrides"]["protocol.move_wall.wall_velocity"] > 0 else -1))
+        atoms = (out / next(f for f in folders if manifests[f] is m) / "relax.atoms.dump").read_text().splitlines()
+        assert sum(1 for line in atoms[9:] if line.split()[1] == "1") == 60
+    table = granwall("status", out, env=slurm.env).stdout
+    assert "done" in table and "slurm job" in table
