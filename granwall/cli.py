@@ -146,8 +146,8 @@ def analyze(outdir, output):
     """Read every run under OUTDIR into tables, the paper's figures and a report page."""
     from .report import analyze as run_analysis
 
-    report = run_analysis(Path(outdir), Path(output) if output else None)
-    console.print(f"report: {report}", highlight=False)
+    folder = run_analysis(Path(outdir), Path(output) if output else None)
+    click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md)")
 
 
 @main.command()

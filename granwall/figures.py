@@ -26,7 +26,7 @@ ZETA_NAMES = {"bulk": "bulk", "wall": "wall", "wall_top": "wall top"}
 
 def save(fig, stem: Path) -> list[Path]:
     """Write ``stem``.png (150 dpi) and ``stem``.pdf; close the figure; return both paths."""
-    paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
+    paths = [stem.parent / f"{stem.name}.png", stem.parent / f"{stem.name}.pdf"]  # names hold dots
     fig.tight_layout()
     for p in paths:
         fig.savefig(p, dpi=150)
@@ -64,10 +64,12 @@ def snapshot(panels: list[tuple[str, object]], initial, radius: float, stem: Pat
     return save(fig, stem)
 
 
-def profiles(curves: list[dict], stem: Path, title: str = "") -> list[Path]:
+def profiles(curves: list[dict], stem: Path, title: str = "", base_top: float | None = None) -> list[Path]:
     """Figs. 2-5, 7: sigma_zz against z. Each curve: {z, sigma_zz, label} and optional fit
-    {"janssen": ProfileFit} drawn dotted over its fitted range."""
+    {"janssen": ProfileFit} drawn dotted over its fitted range; the frozen base (z < base_top, d) grey."""
     fig, ax = plt.subplots(figsize=(6, 4.2))
+    if base_top:
+        ax.axvspan(0, base_top, color="0.9", zorder=0)
     for c in curves:
         line, = ax.plot(c["z"], c["sigma_zz"], marker="o", ms=2.5, lw=1, label=c["label"])
         fit = (c.get("fit") or {}).get("janssen")
@@ -152,10 +154,12 @@ def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
     return save(fig, stem)
 
 
-def balance_figure(curves: list[dict], stem: Path, title: str = "") -> list[Path]:
+def balance_figure(curves: list[dict], stem: Path, title: str = "", base_top: float | None = None) -> list[Path]:
     """Force through the horizontal plane (mg) from the stress (points) and from the weight above
     minus the wall force above (lines), against z (d). Each curve: {label, z, force_stress, force_balance}."""
     fig, ax = plt.subplots(figsize=(6, 4.2))
+    if base_top:
+        ax.axvspan(0, base_top, color="0.9", zorder=0)
     for c in curves:
         line, = ax.plot(c["z"], c["force_stress"], "o", ms=3, label=f"{c['label']}: $-\\Sigma s_{{zz}}/dz$")
         ax.plot(c["z"], c["force_balance"], "-", color=line.get_color(), label=f"{c['label']}: weight - wall")

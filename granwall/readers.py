@@ -137,19 +137,16 @@ def read_json(path: Path) -> dict:
 
 
 def load_run(path: Path) -> Run:
-    """The Run in folder ``path`` (both JSON files must exist)."""
+    """The Run in folder ``path`` (manifest.json must exist; a missing params.json reads as {})."""
     path = Path(path)
-    return Run(path, read_json(path / "manifest.json"), read_json(path / "params.json"))
+    params = path / "params.json"
+    return Run(path, read_json(path / "manifest.json"), read_json(params) if params.exists() else {})
 
 
 def discover_runs(outdir: Path) -> list[Run]:
-    """Every run folder directly under ``outdir`` (those holding manifest.json and params.json)."""
-    runs = []
-    for folder in sorted(Path(outdir).iterdir()):
-        if folder.is_dir() and folder.name != ANALYSIS and (folder / "manifest.json").exists() \
-                and (folder / "params.json").exists():
-            runs.append(load_run(folder))
-    return runs
+    """Every run folder directly under ``outdir`` (those holding a manifest.json)."""
+    return [load_run(f) for f in sorted(Path(outdir).iterdir())
+            if f.is_dir() and f.name != ANALYSIS and (f / "manifest.json").exists()]
 
 
 @dataclass(frozen=True)
@@ -176,7 +173,9 @@ def read_profile(path: Path) -> list[ProfileBlock]:
         table = pd.DataFrame({"slab": rows[:, 0].astype(int), "count": rows[:, 1],
                               "szz": rows[:, 2], "wall_fz": rows[:, 3]})
         blocks.append(ProfileBlock(step, table))
-    return blocks
+    # a resumed run appends the blocks after its checkpoint again: the last one of a step wins
+    last = {b.step: b for b in blocks}
+    return [last[step] for step in sorted(last)]
 
 
 def read_log(path: Path) -> pd.DataFrame:

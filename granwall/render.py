@@ -62,13 +62,6 @@ class StagePlan:
     dt: float = 1e-4  # tau
 
     @property
-    def run_args(self) -> str:
-        """Arguments of the stage's ``run``: a step count, or an absolute end step when resumed."""
-        if self.resume:
-            return f"{self.resume['begin_step'] + self.max_steps} upto post no"
-        return f"{self.max_steps} post no"
-
-    @property
     def wall_z1(self) -> float:
         """Side-wall displacement (d) when the stage ends."""
         if self.kind != "move_wall":

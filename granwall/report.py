@@ -76,7 +76,7 @@ def _up_to_date(out: Path, stamp: str) -> bool:
 
 
 def _safe(name: str) -> str:
-    return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name)
+    return "".join(ch if ch.isalnum() or ch in "-_.+" else "_" for ch in name)
 
 
 def draw(c, folder: Path) -> list[Path]:
@@ -118,14 +118,15 @@ def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: st
     rows = rows[rows["z"] <= z_top]
     curves = []
     for (source, label, block), g in rows.groupby(["source", "label", "block"], sort=False):
-        t, travel = g["time"].iloc[0], g["travel"].iloc[0]
+        t, travel = g["time_since_move"].iloc[0], g["travel"].iloc[0]
         text = f"{label} end" if source == "stage" else f"t = {t:.3g} $\\tau$, $\\Delta z$ = {travel:.3g} $d$"
         curves.append(dict(z=g["z"], sigma_zz=g["sigma_zz"], force_stress=g["force_stress"],
                            force_balance=g["force_balance"], label=text, source=source,
                            fit=ends[label][2] if source == "stage" and label in ends else None))
-    out = figures.profiles(curves, folder / f"fig02_profiles_{tag}", title)
+    base = c.setups[name].base_top
+    out = figures.profiles(curves, folder / f"fig02_profiles_{tag}", title, base)
     stage_curves = [cv for cv in curves if cv["source"] == "stage"]
-    return out + figures.balance_figure(stage_curves, folder / f"balance_{tag}", title)
+    return out + figures.balance_figure(stage_curves, folder / f"balance_{tag}", title, base)
 
 
 def _summary_figures(c, folder: Path) -> list[Path]:

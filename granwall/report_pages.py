@@ -60,7 +60,7 @@ def blocks(frames: dict[str, pd.DataFrame], figs: list[Path]) -> list[tuple]:
            ("h2", "Runs"), ("table", runs_table(runs) if len(runs) else runs)]
     balance = frames["force_balance"]
     if len(balance):
-        cols = ["run", "label", "time", "closure_rms", "closure_rms_slab", "weight", "wall_fz", "base_load",
+        cols = ["run", "label", "time", "travel", "closure_rms", "closure_rms_slab", "weight", "wall_fz", "base_load",
                 "log_base_load", "log_wall_fz"]
         out += [("h2", "Force balance at stage ends"), ("table", balance[balance["source"] == "stage"][cols])]
     zeta = frames["zeta_summary"]

@@ -3,8 +3,9 @@
 Tables (one row per ...): profiles (slab of a profile), force_balance and heights (profile),
 fits (profile x model), zeta_hist (bin), zeta_summary (stage end x region), dz_stats, dz_hist,
 dz_map (interval between snapshots) and runs (run). Every profile is keyed by run, source
-("stage": a stage end, "series": a block during the wall movement), label, block, step, time (tau;
-for series: since the movement began) and travel (the wall's displacement Delta z, d).
+("stage": a stage end, "series": a block during the wall movement), label, block, step, time
+(tau since the packing's start), time_since_move (tau since the wall began to move; NaN in a
+packing run) and travel (the wall's displacement Delta z, d).
 """
 
 from __future__ import annotations
@@ -53,27 +54,34 @@ def stage_travel(run: Run, label: str) -> float:
     return travel
 
 
+def move_start(run: Run) -> int | None:
+    """Step at which the first wall movement began (manifest), None for a packing run."""
+    stage = next((s for s in run.stages if s.get("kind") == "move_wall"), None)
+    return None if stage is None or run.kind != "motion" else int(stage["begin_step"])
+
+
 def profile_blocks(run: Run):
-    """(source, label, block, step, time, travel, table) of every series block, then every stage end."""
+    """(source, label, block, step, travel, table) of every series block, then every stage end."""
     v = run.wall_velocity or 0.0
     series = run.file("move_wall", "series.dat")
     if series.exists():
         blocks = read_profile(series)
         for k, block in enumerate(blocks):
-            t = (block.step - blocks[0].step) * run.timestep
-            yield "series", "move_wall", k, block.step, t, v * t, block.table
+            yield "series", "move_wall", k, block.step, v * (block.step - blocks[0].step) * run.timestep, block.table
     for label in run.labels():
-        path, stage = run.file(label, "profile.dat"), run.stage(label) or {}
+        path = run.file(label, "profile.dat")
         if path.exists():
             block = read_profile(path)[-1]
-            yield "stage", label, -1, block.step, stage.get("time", math.nan), stage_travel(run, label), block.table
+            yield "stage", label, -1, block.step, stage_travel(run, label), block.table
 
 
 def analyze_profiles(run: Run, setup: obs.Setup, c: Collector) -> None:
     """Profiles, force balance, heights and fits of every profile of ``run``."""
-    ends = c.ends.setdefault(run.name, {})
-    for source, label, k, step, t, travel, table in profile_blocks(run):
-        key = dict(run=run.name, source=source, label=label, block=k, step=step, time=t, travel=travel)
+    ends, start = c.ends.setdefault(run.name, {}), move_start(run)
+    for source, label, k, step, travel, table in profile_blocks(run):
+        since = math.nan if start is None else (step - start) * run.timestep
+        key = dict(run=run.name, source=source, label=label, block=k, step=step, time=step * run.timestep,
+                   time_since_move=since, travel=travel)
         prof = obs.stress_profile(table, setup)
         z0 = obs.pile_height(prof, setup)
         phi = obs.packing_fraction(prof, setup, z0)
@@ -184,7 +192,7 @@ def collect(runs: dict[str, Run]) -> Collector:
     """Tables of every run; packing runs first (motion runs refer to them); not-done runs listed only."""
     c = Collector()
     for run in sorted(runs.values(), key=lambda r: (r.kind != "packing", r.name)):
-        if run.status == "done":
+        if run.status == "done" and run.params:
             setup = c.setups[run.name] = obs.Setup.from_run(run)
             analyze_profiles(run, setup, c)
             analyze_contacts(run, setup, c)

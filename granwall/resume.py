@@ -66,7 +66,7 @@ def resume_point(folder: Path, dt: float) -> dict | None:
     if found is None:
         return None
     checkpoint, step = found
-    stages = merged_stages(earlier_logs(folder))
+    stages = merged_stages([*earlier_logs(folder), folder / "log.lammps"])
     inside = [s for s in stages if s.begin_step <= step and (not s.end or s.end.get("step", 0) >= step)]
     if not inside or inside[-1].kind == "fill":
         return None

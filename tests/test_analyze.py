@@ -75,7 +75,6 @@ def outdir(tmp_path_factory):
     run_deck(root / "motion-up", scene, "motion", "packing-test")
     failed = root / "motion-failed"
     failed.mkdir()
-    (failed / "params.json").write_text(scene.model_dump_json())
     (failed / "manifest.json").write_text(json.dumps({"name": "motion-failed", "kind": "motion", "status": "failed",
                                                       "packing": "packing-test", "stages": [], "timestep": 1e-4}))
     return root
@@ -133,7 +132,7 @@ def test_analyze_writes_tables_figures_report(outdir):
     assert pd.isna(runs.loc["packing-test", "wall_velocity"])
     assert runs.loc["packing-test", "closure_rms"] < 0.03
     series = pd.read_parquet(folder / "heights.parquet").query("source == 'series'")
-    assert len(series) >= 3 and np.allclose(series["travel"], 0.1 * series["time"])
+    assert len(series) >= 3 and np.allclose(series["travel"], 0.1 * series["time_since_move"])
     dz = pd.read_csv(folder / "dz_stats.csv")
     assert list(dz["interval"]) == ["packing-test:settle -> move_wall", "move_wall -> relax"]
     html = (folder / "report.html").read_text()

@@ -1,9 +1,9 @@
 """kill -9 in the middle of a wall movement, then --resume: the run finishes as if uninterrupted.
 
-Granular pair styles do not restart bitwise exactly in LAMMPS (the first force evaluation
-after read_restart uses full-step velocities), so the test measures how far the resumed run's
-final positions are from the uninterrupted run's and asserts the physics is unchanged: the
-same stages, the same wall travel, sigma_zz profiles equal to a small tolerance.
+A LAMMPS restart of a granular pair style is not exact by itself (the first force evaluation
+after read_restart uses full-step velocities). granwall's decks therefore run every stage in
+segments that end on checkpoint steps, so the uninterrupted run makes the same fresh force
+evaluation at each checkpoint that a resumed run makes: the continuation is bitwise identical.
 """
 
 from __future__ import annotations
@@ -54,6 +54,20 @@ def wait_for_step(log: Path, step: int, timeout: float = 120.0) -> None:
     raise AssertionError(f"{log} never reached step {step}")
 
 
+def gone(pid: int, timeout: float = 15.0) -> bool:
+    """True once ``pid`` no longer runs (exited, or a zombie nobody reaped)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except FileNotFoundError:
+            return True
+        if state in ("Z", "X"):
+            return True
+        time.sleep(0.2)
+    return False
+
+
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     out = tmp_path_factory.mktemp("reference")
@@ -78,10 +92,9 @@ def test_kill_minus_nine_then_resume_matches_the_uninterrupted_run(reference, tm
     wait_for_step(folder / "log.lammps", begin + 60_000)  # past the checkpoints at +20,000 and +40,000
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    time.sleep(1.0)  # the LAMMPS child dies with its parent (PR_SET_PDEATHSIG)
     killed = json.loads((folder / "manifest.json").read_text())
     assert killed["status"] == "running"  # what a crash leaves behind
-    assert subprocess.run(["kill", "-0", str(killed["pid"])], capture_output=True).returncode != 0
+    assert gone(killed["pid"])  # the LAMMPS child dies with its parent (PR_SET_PDEATHSIG)
 
     resumed = subprocess.run(argv + ["--resume"], capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
@@ -91,11 +104,11 @@ def test_kill_minus_nine_then_resume_matches_the_uninterrupted_run(reference, tm
     assert [s["label"] for s in m["stages"]] == ["move_wall", "relax"]
     assert m["stages"][0]["begin_step"] == begin and m["stages"][0]["wall_dz"] == pytest.approx(1.0)
 
-    # How far the continuation is from the uninterrupted run, and the physics it leaves unchanged.
+    # The continuation is the uninterrupted run, bit for bit.
     drift = np.abs(positions(folder / "move_wall.atoms.dump") - positions(ref / run.folder / "move_wall.atoms.dump"))
-    print(f"max |dx| at the end of move_wall after resume: {drift.max():.3e} d")
-    assert drift.max() < 0.05
-    a, b = profile(folder / "move_wall.profile.dat"), profile(ref / run.folder / "move_wall.profile.dat")
-    weight = 150.0
-    assert np.array_equal(a[:, 1], b[:, 1]) or np.abs(a[:, 1] - b[:, 1]).sum() <= 4  # grains per slab
-    assert np.abs(a[:, 2] - b[:, 2]).max() < 0.05 * weight  # slab pair stress x volume (mg d)
+    assert drift.max() == 0.0, f"max |dx| at the end of move_wall after resume: {drift.max():.3e} d"
+    for label in ("move_wall", "relax"):
+        a, b = profile(folder / f"{label}.profile.dat"), profile(ref / run.folder / f"{label}.profile.dat")
+        assert np.array_equal(a, b), label  # grains, pair stress and wall force per slab
+    final = np.abs(positions(folder / "relax.atoms.dump") - positions(ref / run.folder / "relax.atoms.dump"))
+    assert final.max() == 0.0
