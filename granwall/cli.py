@@ -150,26 +150,68 @@ def analyze(outdir, output):
     click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md)")
 
 
+RESOURCE_KEYS = ("nodes", "tasks", "cpus_per_task", "walltime", "partition", "account", "launcher", "lmp_exe")
+
+
+def _profile(path: str | None) -> dict:
+    """Resources from a YAML profile (RESOURCE_KEYS)."""
+    if not path:
+        return {}
+    import yaml
+
+    data = yaml.safe_load(Path(path).read_text()) or {}
+    unknown = sorted(set(data) - set(RESOURCE_KEYS))
+    if not isinstance(data, dict) or unknown:
+        raise click.BadParameter(f"{path}: unknown keys {unknown}; allowed: {', '.join(RESOURCE_KEYS)}")
+    return data
+
+
 @main.command()
 @click.argument("campaign", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="output folder [runs/<name>]")
 @click.option("--scheduler", type=click.Choice(["slurm", "pbs", "lsf", "local"]), required=True)
 @click.option("--dry-run", is_flag=True, help="print the job scripts, submit nothing")
-@click.option("--nodes", default=1, show_default=True)
-@click.option("--tasks", default=1, show_default=True, help="MPI ranks per run")
-@click.option("--cpus-per-task", default=1, show_default=True, help="OpenMP threads per rank")
-@click.option("--walltime", default="24:00:00", show_default=True)
-@click.option("--partition", default=None)
-@click.option("--account", default=None)
-@click.option("--launcher", default=None, help="MPI launcher inside the job (mpirun, srun) [mpirun]")
-@click.option("--lmp", "lmp_exe", default=None, help="a cluster's own LAMMPS executable [the wheel's]")
-def submit(campaign, output, scheduler, dry_run, **resources):
+@click.option("--profile", type=click.Path(dir_okay=False, exists=True),
+              help="YAML file of resources (the keys below); options given here override it")
+@click.option("--nodes", type=int, help="nodes per job [1]")
+@click.option("--tasks", type=int, help="MPI ranks per run [1]")
+@click.option("--cpus-per-task", type=int, help="OpenMP threads per rank [1]")
+@click.option("--walltime", help="HH:MM:SS or D-HH:MM:SS [24:00:00]")
+@click.option("--partition", default=None, help="partition / queue")
+@click.option("--account", default=None, help="account to charge")
+@click.option("--launcher", default=None, help="MPI launcher inside the job (mpirun, srun) [the wheel's mpirun]")
+@click.option("--lmp", "lmp_exe", default=None, help="a cluster's own LAMMPS executable [the wheel's lmp]")
+def submit(campaign, output, scheduler, dry_run, profile, **given):
     """Submit CAMPAIGN to a batch queue: the packing job first, motion jobs after it."""
     from .batch import submit_campaign
 
     camp = _load(campaign)
+    resources = _profile(profile) | {k: v for k, v in given.items() if v is not None}
     try:
         submit_campaign(camp, _outdir(camp, output), scheduler, dry_run, console=console, **resources)
     except (CampaignError, RuntimeError, ValueError) as exc:
         console.print(f"[bold red]error:[/] {exc}", highlight=False)
         sys.exit(2)
+
+
+@main.group()
+def study():
+    """Studies that help choose settings (what accuracy costs in time)."""
+
+
+@study.command("accuracy")
+@click.argument("campaign", type=click.Path(dir_okay=False, exists=True))
+@click.option("-o", "--output", type=click.Path(file_okay=False), default="runs/accuracy", show_default=True,
+              help="study folder (one sub-folder per variant; finished variants are reused)")
+@click.option("-j", "--jobs", default=1, show_default=True, help="variants in parallel (timings are cleaner at 1)")
+def study_accuracy(campaign, output, jobs):
+    """Vary dt, kn, size, quiescence threshold, contact law, ranks and threads one at a time
+    against CAMPAIGN's settings; tabulate CPU cost against the error of the paper's observables."""
+    from .study import accuracy
+
+    try:
+        table = accuracy(Path(campaign), Path(output), jobs=jobs)
+    except CampaignError as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(2)
+    click.echo(f"study table: {table}")

@@ -69,8 +69,18 @@ def status_table(outdir: Path) -> Table:
     return table
 
 
+def alive(pid: int | None) -> bool:
+    """Whether process ``pid`` still runs (a zombie does not)."""
+    try:
+        return bool(pid) and Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] not in "ZX"
+    except (FileNotFoundError, IndexError):
+        return False
+
+
 def _row(folder: Path, m: dict) -> list[str]:
     status = m.get("status", "?")
+    if status == "running" and not m.get("batch_job") and not alive(m.get("pid")):
+        status = "interrupted"  # its process is gone: granwall run --resume continues it
     state = parse_log(folder / "log.lammps") if status == "running" else None
     stage, frac = progress(state, m.get("particles", 1)) if state else ("", 1.0 if status == "done" else 0.0)
     note = ""

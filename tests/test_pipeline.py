@@ -93,3 +93,15 @@ def test_a_failing_run_names_run_stage_and_reason_and_spares_the_others(tmp_path
     assert f"run {failed['name']} failed in stage 'settle'" in outcome.failed[pairs[0][0].name]
     assert manifest(pairs[1][0])["status"] == "done"
     assert broken.exists() and list(pairs[0][0].glob("log.*.failed"))
+
+
+def test_mpi_run_through_mpirun_and_plain_lmp(tmp_path):
+    """--mpi 2 runs the same deck with `mpirun -np 2 lmp -in packing.in`."""
+    camp = small_campaign(count=60, settle_time=1.0)
+    outcome = pipeline.run_campaign(camp, tmp_path, mpi=2)
+    assert not outcome.failed, outcome.failed
+    m = manifest(tmp_path / camp.runs[0].packing_folder)
+    assert m["mpi_ranks"] == 2 and m["command"][0].endswith("mpirun") and "-in" in m["command"]
+    assert all(s["loop_seconds"] > 0 for s in m["stages"])
+    atoms = read_atoms(tmp_path / camp.runs[0].packing_folder / "settle.atoms.dump")
+    assert (atoms[:, 1] == 1).sum() == 60

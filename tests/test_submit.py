@@ -83,3 +83,17 @@ def test_campaign_through_a_real_slurm(slurm, campaign_file, tmp_path):
         assert sum(1 for line in atoms[9:] if line.split()[1] == "1") == 60
     table = granwall("status", out, env=slurm.env).stdout
     assert "done" in table and "slurm job" in table
+
+
+def test_resources_from_a_profile_with_command_line_overrides(campaign_file, tmp_path):
+    profile = tmp_path / "cluster.yaml"
+    profile.write_text(yaml.safe_dump({"partition": "long", "account": "granular", "walltime": "2-00:00:00",
+                                       "tasks": 4, "launcher": "srun", "lmp_exe": "/opt/lammps/bin/lmp"}))
+    text = granwall("submit", campaign_file, "-o", tmp_path / "out", "--scheduler", "pbs", "--dry-run",
+                    "--profile", profile, "--tasks", "8").stdout
+    assert "#PBS -A granular" in text and "#PBS -q long" in text and "48:00:00" in text
+    assert "--mpi 8" in text and "--launcher srun" in text and "/opt/lammps/bin/lmp" in text
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("queue: x\n")
+    proc = granwall("submit", campaign_file, "--scheduler", "slurm", "--dry-run", "--profile", bad, check=False)
+    assert proc.returncode == 2 and "unknown keys ['queue']" in proc.stderr
