@@ -17,7 +17,7 @@ protocol:
   - {stage: fill, height: 43.0, thickness: 16.0, volume_fraction: 0.3}
   - {stage: settle, ke_threshold: 1.0e-8, max_time: 40.0}
   - {stage: move_wall, wall_velocity: 0.1, distance: 1.0}
-  - {stage: relax, ke_threshold: 1.0e-8, max_time: 15.0}
+  - {stage: relax, ke_threshold: 1.0e-8, max_time: 30.0}
 
 observe:
   thermo_every: 0.5

@@ -18,7 +18,7 @@ from .runner import write_json
 
 
 def exec_command(folder: Path, tasks: int, cpus: int, launcher: str | None, lmp: str | None) -> list[str]:
-    argv = [sys.executable, "-m", "granwall", "exec", str(folder.absolute()), "--mpi", str(tasks),
+    argv = [sys.executable, "-m", "granwall", "exec", str(folder.absolute()), "--resume", "--mpi", str(tasks),
             "--omp", str(cpus)]
     if launcher:
         argv += ["--launcher", launcher]

@@ -115,12 +115,13 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume):
 @click.option("--omp", default=1, show_default=True, help="OpenMP threads per rank")
 @click.option("--launcher", default=None, help="MPI launcher for --mpi > 1 (e.g. srun) [the wheel's mpirun]")
 @click.option("--lmp", "lmp_exe", default=None, help="LAMMPS executable for --mpi > 1 [the wheel's lmp]")
-def exec_(folder, mpi, omp, launcher, lmp_exe):
-    """Run one prepared run FOLDER (what batch jobs call)."""
-    from .runner import execute
+@click.option("--resume", is_flag=True, help="continue from the folder's last checkpoint if it has one")
+def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
+    """Run one prepared run FOLDER (what batch jobs call, with --resume)."""
+    from .pipeline import start
 
     try:
-        manifest = execute(Path(folder), mpi=mpi, omp=omp, launcher=launcher, lmp=lmp_exe)
+        manifest = start(Path(folder), mpi, omp, None, resume, launcher=launcher, lmp=lmp_exe)
     except RunError as exc:
         console.print(f"[bold red]error:[/] {exc}", highlight=False)
         sys.exit(1)

@@ -66,8 +66,18 @@ def prepare(outdir: Path, run: Run, kind: str) -> Path:
     return folder
 
 
+def check_engine(campaign: Campaign) -> None:
+    """Refuse a scene the installed LAMMPS cannot run as asked (before anything is written)."""
+    from . import engine
+
+    if any(r.scene.container.backend == "zcylinder" for r in campaign.runs) and not engine.info()["has_zcylinder"]:
+        raise CampaignError(f"container.wall_backend = 'zcylinder': LAMMPS {engine.info()['version']} has no "
+                            "zcylinder wall style; use 'region' (or 'auto')")
+
+
 def prepare_all(campaign: Campaign, outdir: Path) -> list[tuple[Path, Path | None]]:
     """(packing folder, motion folder or None) for every run, all written before anything runs."""
+    check_engine(campaign)
     write_json(outdir / "campaign.json", {"name": campaign.name, "source": campaign.source,
                                          "runs": [r.folder for r in campaign.runs]})
     pairs = []
@@ -94,13 +104,16 @@ def set_aside(folder: Path) -> Path | None:
     return target
 
 
-def start(folder: Path, mpi: int, omp: int, on_progress, resume: bool) -> dict:
-    """Run ``folder`` from its checkpoint (``resume``) when it has one, else from the start."""
+def start(folder: Path, mpi: int, omp: int, on_progress, resume: bool, **launch) -> dict:
+    """Run ``folder`` from its checkpoint (``resume``) when it has one, else from the start.
+    ``launch``: ``launcher`` and ``lmp`` for runner.execute."""
     manifest = read_json(folder / "manifest.json")
+    if manifest["status"] == "done":
+        return manifest
     point = resume_point(folder, manifest["timestep"]) if resume and manifest["status"] != "pending" else None
     if point is None:
         set_aside(folder)
-        return execute(folder, mpi, omp, on_progress)
+        return execute(folder, mpi, omp, on_progress, **launch)
     scene = Scene.model_validate(read_json(folder / "params.json"))
     restart = None if manifest["kind"] == "packing" else f"../{manifest['packing']}/{render.FINAL_RESTART}"
     deck = render.render_deck(scene, manifest["kind"], {"name": manifest["name"], "hash": manifest["hash"]},
@@ -108,7 +121,7 @@ def start(folder: Path, mpi: int, omp: int, on_progress, resume: bool) -> dict:
     (folder / deck.filename).write_text(deck.text)
     manifest.update(resumed_from=point, earlier_wall_seconds=manifest.get("wall_seconds") or 0.0)
     write_json(folder / "manifest.json", manifest)
-    return execute(folder, mpi, omp, on_progress, deck=deck.filename)
+    return execute(folder, mpi, omp, on_progress, deck=deck.filename, **launch)
 
 
 def run_campaign(campaign: Campaign, outdir: Path, jobs: int = 1, mpi: int = 1, omp: int = 1,

@@ -90,11 +90,31 @@ class Fill(Strict):
 
 
 class Quiesce(Strict):
-    """Run until the kinetic energy per mobile particle falls below ke_threshold."""
+    """Run until the kinetic energy per mobile particle falls below ke_threshold.
+
+    A *rattler* is a grain whose own kinetic energy exceeds the whole packing's budget
+    N x ke_threshold, so that the criterion cannot be met while it moves: e.g. a sphere
+    rolling round the side wall on top of the pile, which nothing in the contact model damps
+    (docs/rattlers.md). With ``rattlers: quench`` (the default) the stage stops the rattlers
+    (velocity and spin set to zero) once the rest of the packing is quiescent and there are
+    at most ``max_rattlers`` of them, then goes on until the whole packing meets the paper's
+    criterion; with ``report`` it never intervenes. Either way the stage's end marker and the
+    manifest name the rattlers left, the hottest grain and how many grains were quenched.
+    """
 
     ke_threshold: float = Field(1e-8, gt=0, description="quiescence criterion E_k per particle (mgd)")
     max_time: float = Field(200.0, gt=0, description="cap on the stage (tau)")
     check_every: float = Field(0.5, gt=0, description="interval between quiescence checks (tau)")
+    rattlers: Literal["quench", "report"] = Field(
+        "quench",
+        description="grains that alone hold E_k per grain above ke_threshold: 'quench' stops them once "
+        "the rest is quiescent (docs/rattlers.md: the stress is unchanged), 'report' only names them",
+    )
+    max_rattlers: int = Field(
+        10, ge=1, le=10_000,
+        description="quench only when at most this many grains are rattlers (more: the packing still moves)",
+    )
+    max_quenches: int = Field(5, ge=1, le=100, description="quench at most this many times per stage")
 
 
 class Settle(Quiesce):
@@ -191,12 +211,34 @@ class Scene(Strict):
 
 
 def contact_times(scene: Scene) -> list[physics.ContactTimes]:
+    """Time scales of every kind of contact the scene has, at the fastest expected impact.
+
+    Pair contacts (classic gran/* pair style) meet mobile grains (m_eff = m/2) and frozen
+    base grains (m_eff = m), both with R_eff = d/4; wall contacts (granular wall model) have
+    m_eff = m and R_eff = d/2 on the flat floor, r R / (R - r) on the inside of the cylinder
+    when the side wall is a region (LAMMPS uses its curvature; ``zcylinder`` treats it as
+    flat). For Hookean contacts R_eff does not matter: the base, floor and side wall share one
+    entry. Friction adds the tangential spring (kt) to the stability limit.
+
+    The fastest impact is a grain falling from the top of the pour region onto the pile (or
+    the wall's speed, at least 1 d/tau); it sets the Hertzian stiffness and, for both laws,
+    the max_overlap each entry reports.
+    """
     c, p = scene.contact, scene.particles
-    pairs = [("particle-particle", p.mass / 2.0, p.diameter / 4.0), ("particle-wall", p.mass, p.diameter / 2.0)]
+    speeds = [1.0] + [abs(s.wall_velocity) for s in scene.protocol if isinstance(s, MoveWall)]
+    speeds += [physics.free_fall_speed(s.height) for s in scene.protocol if isinstance(s, Fill)]
+    m, r = p.mass, p.diameter / 2.0
+    kt_pair = c.kt_value if c.has_friction else 0.0
+    kt_wall = c.kt_value if c.wall_has_friction else 0.0
+    v = max(speeds)
     if c.model == "hooke":
-        return [physics.hooke_times(c.kn, c.gamma_n, m, kind) for kind, m, _ in pairs]
-    impact = physics.free_fall_speed(scene.fill.height) if _has_fill(scene) else 1.0
-    return [physics.hertz_times(c.kn, c.gamma_n, m, r, impact, kind) for kind, m, r in pairs]
+        return [physics.hooke_times(c.kn, c.gamma_n, m / 2.0, "particle-particle", kt_pair, c.gamma_t, v),
+                physics.hooke_times(c.kn, c.gamma_n, m, "particle-wall", max(kt_pair, kt_wall), c.gamma_t, v)]
+    side = physics.concave_radius(r, scene.container.radius) if scene.container.backend == "region" else r
+    kinds = [("particle-particle", m / 2.0, r / 2.0, kt_pair), ("particle-base grain", m, r / 2.0, kt_pair),
+             ("particle-side wall", m, side, kt_wall), ("particle-floor", m, r, kt_wall)]
+    return [physics.hertz_times(c.kn, c.gamma_n, meff, reff, v, kind, kt, c.gamma_t)
+            for kind, meff, reff, kt in kinds]
 
 
 def _has_fill(scene: Scene) -> bool:
@@ -238,10 +280,19 @@ def _check_protocol(protocol: list) -> None:
 
 def _check_timestep(scene: Scene) -> None:
     dt = scene.timestep
-    for t in contact_times(scene):
-        if dt > t.critical_timestep:
-            raise ValueError(
-                f"timestep = {dt:g} tau is above the stable limit {t.critical_timestep:.3g} tau of the "
-                f"{t.kind} contact (kn = {scene.contact.kn:g}, contact time {t.contact_time:.3g} tau); "
-                f"use timestep <= {t.critical_timestep:.3g}"
-            )
+    times = contact_times(scene)
+    limit = min(times, key=lambda t: t.critical_timestep)
+    if dt > limit.critical_timestep:
+        c = scene.contact
+        law = (f"Hertzian kn = {c.kn:g} mg/d^2 hit at {limit.impact_speed:.3g} d/tau (overlap "
+               f"{limit.max_overlap:.3g} d)" if c.model == "hertz" else f"Hookean kn = {c.kn:g} mg/d")
+        omega = max(limit.omega_0, limit.omega_t)
+        raise ValueError(
+            f"timestep = {dt:g} tau is above the stable limit {limit.critical_timestep:.3g} tau of the "
+            f"{limit.kind} contact ({law}, kt = {c.kt_value:g}; its stiffest oscillator is the "
+            f"{limit.limiting_mode} spring, omega = {omega:.4g} /tau, contact time {limit.contact_time:.3g} tau). "
+            f"Velocity-Verlet diverges for omega dt > 2 and a packing's stiffest mode is ~1.9 omega, so "
+            f"granwall allows {physics.STABILITY_MARGIN:g} of the single-contact limit: use timestep <= "
+            f"{limit.critical_timestep:.3g} tau (>= {physics.MIN_STEPS_PER_CONTACT} steps per contact needs "
+            f"<= {min(t.contact_time for t in times) / physics.MIN_STEPS_PER_CONTACT:.3g} tau)"
+        )

@@ -1,0 +1,169 @@
+"""The accuracy study's numbers: run folders -> one row per variant, errors, Pareto fronts, plots.
+
+Per variant (OUTDIR/<variant>/, one packing run and one motion run): the cost -- CPU seconds as
+the sum of stage loop_seconds x ranks x threads (``cpu_seconds``; the core-seconds the run held),
+the CPU seconds its processes really used when the study ran it (``cpu_seconds_measured``,
+getrusage), wall seconds, M atom-steps/s -- and the paper's observables for the original
+packing (``orig_*``, end of settle) and after the relax (``relax_*``): saturation stress,
+kappa and Janssen length l (Vanel-Clement fit for the original packing, Janssen after the
+relax, as in the paper), the model-free sigma_base, packing fraction, pile height, mean wall
+zeta (middle of the pile) and the largest pair overlap. Units: d, tau, mg, mg/d^2, seconds.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import observables as obs
+from .readers import discover_runs, read_atoms, read_pairs, read_profile
+
+#: Physics quantities per state; LENGTHS scale with R (Janssen: l, sigma_sat, H ~ R), so the
+#: size variant's values are compared after multiplying by R_ref / R.
+QUANTITIES = ["sat_stress", "kappa", "janssen_l", "sigma_base", "packing_fraction", "pile_height",
+              "wall_zeta", "max_overlap"]
+LENGTHS = {"sat_stress", "janssen_l", "sigma_base", "pile_height"}
+STATES = {"orig": "vanel_clement", "relax": "janssen"}  # state -> fit model whose l, kappa are reported
+
+
+def overlaps(atoms: pd.DataFrame, pairs: pd.DataFrame) -> np.ndarray:
+    """Overlap r_i + r_j - |x_i - x_j| (d) of every pair contact (= d - |x_i - x_j| for equal
+    spheres of diameter d), from an atoms dump (id, x, y, z, radius) and a pairs dump (id1, id2)."""
+    pos = atoms.set_index("id")
+    a, b = pos.loc[pairs["id1"]], pos.loc[pairs["id2"]]
+    gap = np.linalg.norm(a[["x", "y", "z"]].to_numpy() - b[["x", "y", "z"]].to_numpy(), axis=1)
+    return a["radius"].to_numpy() + b["radius"].to_numpy() - gap
+
+
+def state_physics(run, label: str, model: str) -> dict:
+    """Observables of ``run`` at the end of stage ``label`` (profile, atoms and pairs dumps)."""
+    setup = obs.Setup.from_run(run)
+    prof = obs.stress_profile(read_profile(run.file(label, "profile.dat"))[-1].table, setup)
+    z0 = obs.pile_height(prof, setup)
+    phi = obs.packing_fraction(prof, setup, z0)
+    out = {"pile_height": z0 - setup.base_top, "packing_fraction": phi}
+    fit = obs.fit_profile(prof, setup, z0, phi).get(model)
+    if not isinstance(fit, str) and fit is not None:
+        out |= {"sat_stress": fit.saturation_stress, "kappa": fit.kappa, "janssen_l": fit.params["janssen_length"]}
+    try:
+        out["sigma_base"] = obs.fits.saturation_stress_estimate(prof["z"], prof["sigma_zz"], setup.base_top + 1.0)
+    except ValueError:
+        pass
+    atoms_path, pairs_path = run.file(label, "atoms.dump"), run.file(label, "pairs.dump")
+    if atoms_path.exists():
+        atoms = read_atoms(atoms_path)
+        out["wall_zeta"] = obs.zeta_summary(obs.wall_zeta(atoms, setup, z0, obs.ZetaRegions().middle))["mean"]
+        if pairs_path.exists():
+            ov = overlaps(atoms, read_pairs(pairs_path))
+            out["max_overlap"] = float(ov.max()) if ov.size else math.nan
+    stage = run.stage(label) or {}
+    out |= {"quiescent": stage.get("quiescent"), "ke_pp": stage.get("ke_pp")}
+    return out
+
+
+def run_cost(runs) -> dict:
+    """Cost of a variant's runs: cpu_seconds (sum of loop_seconds x ranks x threads), loop and
+    wall seconds, M atom-steps/s (all stages together), steps."""
+    loop = cpu = wall = msteps = steps = 0.0
+    for run in runs:
+        share = int(run.manifest.get("mpi_ranks") or 1) * int(run.manifest.get("omp_threads") or 1)
+        for s in run.stages:
+            t = float(s.get("loop_seconds") or 0.0)
+            loop, cpu = loop + t, cpu + t * share
+            msteps += t * float(s.get("matom_steps_per_s") or 0.0)
+            steps += (s.get("end_step") or 0) - (s.get("begin_step") or 0)
+        wall += float(run.manifest.get("wall_seconds") or 0.0)
+    return {"cpu_seconds": cpu, "loop_seconds": loop, "wall_seconds": wall, "steps": int(steps),
+            "matom_steps_per_s": msteps / loop if loop else math.nan}
+
+
+def measure(folder: Path) -> dict:
+    """One row of the study table for the variant folder ``folder`` (status 'missing' when
+    nothing ran, 'failed' when a run failed; physics only where the runs are done)."""
+    folder = Path(folder)
+    runs = discover_runs(folder) if folder.exists() else []
+    packing = next((r for r in runs if r.kind == "packing"), None)
+    motion = next((r for r in runs if r.kind == "motion"), None)
+    if packing is None or motion is None:
+        return {"status": "missing"}
+    status = "done" if packing.status == motion.status == "done" else "failed"
+    row = {"status": status, "mpi_ranks": packing.manifest.get("mpi_ranks"),
+           "omp_threads": packing.manifest.get("omp_threads"), "timestep": packing.timestep,
+           "radius": packing.radius, "particles": packing.params["particles"]["count"]} | run_cost([packing, motion])
+    measured = folder / "study_cost.json"
+    if measured.exists():
+        row["cpu_seconds_measured"] = json.loads(measured.read_text()).get("cpu_seconds_measured")
+    if status != "done":
+        return row
+    for state, run in (("orig", packing), ("relax", motion)):
+        label = run.labels()[-1]
+        row |= {f"{state}_{k}": v for k, v in state_physics(run, label, STATES[state]).items()}
+    return row
+
+
+def table(variants, outdir: Path) -> pd.DataFrame:
+    """The study table: one row per variant (name, axis, label, role, cost, physics), with
+    relative errors against the reference."""
+    rows = [{"variant": v.name, "axis": v.axis, "label": v.label, "role": v.role} | measure(Path(outdir) / v.name)
+            for v in variants]
+    return relative_errors(pd.DataFrame(rows))
+
+
+def columns() -> list[str]:
+    return [f"{s}_{q}" for s in STATES for q in QUANTITIES]
+
+
+def relative_errors(df: pd.DataFrame, reference: str = "reference") -> pd.DataFrame:
+    """Add err_<col> = (x - x_ref) / |x_ref| for every physics column and speedup = reference
+    cpu_seconds / cpu_seconds; LENGTHS are scaled by R_ref / R first."""
+    df = df.copy()
+    ref = df.loc[df["variant"] == reference].iloc[0]
+    scale = ref.get("radius", 1.0) / df["radius"] if "radius" in df else 1.0
+    for col in columns():
+        if col not in df:
+            continue
+        values = pd.to_numeric(df[col], errors="coerce")
+        base = pd.to_numeric(pd.Series([ref[col]]), errors="coerce").iloc[0]
+        if col.split("_", 1)[1] in LENGTHS:
+            values, base = values * scale, base  # the reference's scale is 1
+        df[f"err_{col}"] = (values - base) / abs(base) if base and math.isfinite(base) else math.nan
+    if "cpu_seconds" in df:
+        df["speedup"] = ref["cpu_seconds"] / df["cpu_seconds"]
+    return df
+
+
+def noise(df: pd.DataFrame) -> pd.Series:
+    """Per error column: rms relative error of the runs with the reference's physics settings
+    (role noise or cost: another seed, other ranks/threads), i.e. packing-to-packing scatter."""
+    same = df[df["role"].isin(["noise", "cost"]) & (df["status"] == "done")]
+    errs = same[[c for c in df if c.startswith("err_")]].apply(pd.to_numeric, errors="coerce")
+    return np.sqrt((errs**2).mean())
+
+
+def pareto_front(cost, error) -> np.ndarray:
+    """Mask of the points no other point beats: none has cost <= and |error| <= with one strict.
+    NaN points are never on the front."""
+    cost, error = np.asarray(cost, float), np.abs(np.asarray(error, float))
+    ok = np.isfinite(cost) & np.isfinite(error)
+    front = np.zeros(cost.size, bool)
+    for i in np.nonzero(ok)[0]:
+        better = ok & (cost <= cost[i]) & (error <= error[i]) & ((cost < cost[i]) | (error < error[i]))
+        front[i] = not better.any()
+    return front
+
+
+def write_all(variants, outdir: Path) -> Path:
+    """Table (CSV + Parquet), Pareto plots and accuracy.md under ``outdir``; return the CSV."""
+    from .report import write_table  # noqa: PLC0415
+    from .study_plots import pareto_plots, summary_markdown  # noqa: PLC0415
+
+    outdir = Path(outdir)
+    df = table(variants, outdir)
+    write_table(df, outdir / "accuracy")
+    pareto_plots(df, noise(df), outdir / "pareto")
+    (outdir / "accuracy.md").write_text(summary_markdown(df, noise(df)))
+    return outdir / "accuracy.csv"

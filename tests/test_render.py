@@ -1,0 +1,95 @@
+"""Rendered decks: only the effects a scene calls for, readable, and nothing but validated values."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from granwall import campaign, render
+from granwall.campaign import CampaignError
+
+
+def scene(**fields):
+    raw = {"name": "r", "particles": {"count": 300}, "container": {"radius": 3.0},
+           "protocol": [{"stage": "fill", "height": 40.0}, {"stage": "settle"},
+                        {"stage": "move_wall", "wall_velocity": -0.01, "time": 5.0}, {"stage": "relax"}], **fields}
+    return campaign.from_dict(raw).runs[0].scene
+
+
+def decks(s):
+    run = {"name": "r", "hash": "0123456789"}
+    return (render.render_deck(s, "packing", run).text,
+            render.render_deck(s, "motion", run, restart="../p/final.restart").text)
+
+
+def commands(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+
+
+def test_paper_scene_renders_the_asked_styles():
+    packing, motion = decks(scene())
+    assert "pair_style      gran/hooke/history 200000 57142.85714 50 0 0.5 0" in packing
+    assert "wall/gran/region granular hooke 200000 50 damping mass_velocity tangential linear_history" in packing
+    assert "fix             freeze base freeze" in packing and "neigh_modify    exclude type 2 2" in packing
+    assert "fix             pour mobile pour 300" in packing and "read_restart" not in packing
+    assert "read_restart    ../p/final.restart" in motion and "create_atoms" not in motion
+    assert "variable        wall_velocity equal -0.01" in motion
+    assert "fix             quiescent all halt" in motion and "fix             pour" not in motion
+
+
+def test_frictionless_grains_have_no_tangential_history():
+    packing, _ = decks(scene(contact={"mu": 0.0, "mu_wall": 0.0}))
+    assert "pair_style      gran/hooke 200000" in packing and "history" not in packing.split("pair_style")[1].split("\n")[0]
+    assert "tangential linear_nohistory 0 0" in packing
+
+
+def test_unobserved_quantities_are_not_computed():
+    packing, motion = decks(scene(observe={"profiles": None, "contacts": None, "snapshots": False}))
+    for text in (packing, motion):
+        body = "\n".join(commands(text))
+        assert "stress/atom" not in body and "pair/local" not in body and "chunk/atom" not in body
+        assert " contacts" not in body and "dump " not in body and "ave/time" not in body
+
+
+def test_no_wall_motion_means_no_motion_deck_and_a_static_wall():
+    s = scene(protocol=[{"stage": "fill", "height": 40.0}, {"stage": "settle"}])
+    assert render.split_protocol(s)[1] == []
+    packing = "\n".join(commands(render.render_deck(s, "packing", {"name": "r", "hash": "h"}).text))
+    assert "shear" not in packing and "wall_velocity equal 0.0" in packing and "wall_velocity equal -" not in packing
+
+
+def test_zcylinder_backend_slides_with_shear_and_says_history_resets():
+    _, motion = decks(scene(container={"radius": 3.0, "wall_backend": "zcylinder"}))
+    assert "zcylinder 3.0 shear z -0.01 contacts" in motion
+    assert "resets the wall's tangential contact history" in motion
+    assert "region          side_wall" not in motion
+
+
+def test_hertz_uses_hertzian_pair_and_wall():
+    packing, _ = decks(scene(contact={"model": "hertz"}, timestep=5e-5))
+    assert "pair_style      gran/hertz/history" in packing and "granular hertz 200000 50 damping viscoelastic" in packing
+
+
+def test_decks_are_commented_and_every_stage_is_marked():
+    packing, motion = decks(scene())
+    for label in ("fill", "settle"):
+        assert f"GRANWALL-STAGE begin {label}" in packing
+    for label in ("move_wall", "relax"):
+        assert f"GRANWALL-STAGE begin {label}" in motion
+    for text in (packing, motion):
+        assert text.startswith("# =====") and "Units: LAMMPS lj" in text
+        assert sum(line.startswith("#") for line in text.splitlines()) > 20
+
+
+def test_no_undefined_template_values_and_only_numbers_reach_commands():
+    packing, motion = decks(scene())
+    allowed = re.compile(r"^[A-Za-z0-9_/\[\]().,:;*+\-<>=$&|{}\"%' ]+$")
+    for line in commands(packing) + commands(motion):
+        assert allowed.match(line), line
+
+
+@pytest.mark.parametrize("name", ["bad name", "x; shell rm -rf /", "a\nshell ls", "$(ls)"])
+def test_campaign_names_cannot_carry_commands(name):
+    with pytest.raises(CampaignError, match="name"):
+        campaign.from_dict({"name": name})
