@@ -105,9 +105,10 @@ def format_errors(err: ValidationError, source: str, prefix: str = "") -> str:
     lines = [f"{source}: invalid campaign ({err.error_count()} problem{'s' * (err.error_count() > 1)})"]
     for e in err.errors():
         loc = ".".join(str(p) for p in e["loc"] if not str(p).startswith("function-after"))
-        loc = ".".join(filter(None, [prefix, loc])) or "(top level)"
+        loc = ".".join(filter(None, [prefix, loc])) or "scene"
         msg = e["msg"].removeprefix("Value error, ")
-        value = "" if e["type"] == "missing" else f" (got {e['input']!r})"
+        # a whole-scene check names its field and value in the message itself
+        value = "" if e["type"] in ("missing", "value_error") and isinstance(e["input"], dict) else f" (got {e['input']!r})"
         if e["type"] == "extra_forbidden":
             msg, value = "unknown key", ""
             allowed = _allowed_keys(Scene, [p for p in e["loc"][:-1] if not isinstance(p, int)])

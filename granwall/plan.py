@@ -20,9 +20,10 @@ ATOM_STEPS_PER_SECOND = 4.0e6
 def fill_time(scene: Scene, fill: Fill) -> float:
     """Rough duration (tau) of a pour: insertions spaced by the fall through the region, plus the drop."""
     d = scene.particles.diameter
-    r = scene.container.radius - d
+    r = scene.container.radius - 1.05 * d  # fix pour keeps whole grains inside its region
     per_insertion = fill.volume_fraction * math.pi * r**2 * fill.thickness / (math.pi / 6 * d**3)
-    interval = math.sqrt(2 * fill.thickness)
+    v0 = fill.entry_speed
+    interval = math.sqrt(v0**2 + 2 * fill.thickness) - v0  # to fall through the pour region
     return math.ceil(scene.particles.count / max(per_insertion, 1)) * interval + math.sqrt(2 * fill.height)
 
 
@@ -42,13 +43,25 @@ def core_seconds(scene: Scene, stages) -> float:
     return sum(stage_time(scene, s) / scene.timestep for s in stages) * atoms / ATOM_STEPS_PER_SECOND
 
 
+#: An impact overlapping more than this fraction of d is a sign of contacts too soft for the pour.
+MAX_IMPACT_OVERLAP = 0.05
+
+
 def warnings(scene: Scene) -> list[str]:
+    """What may make the run inaccurate without making it unstable (validation refuses that)."""
     out = []
-    for t in scene.contact_times():
+    times = scene.contact_times()
+    for t in times:
         n = t.steps_per_contact(scene.timestep)
         if n < physics.MIN_STEPS_PER_CONTACT:
             out.append(f"only {n:.0f} steps per {t.kind} contact (< {physics.MIN_STEPS_PER_CONTACT}): "
-                       "collisions are integrated coarsely")
+                       f"collisions are integrated coarsely; timestep <= "
+                       f"{t.contact_time / physics.MIN_STEPS_PER_CONTACT:.3g} tau gives {physics.MIN_STEPS_PER_CONTACT}")
+    deepest = max(times, key=lambda t: t.max_overlap)
+    d = scene.particles.diameter
+    if deepest.max_overlap > MAX_IMPACT_OVERLAP * d:
+        out.append(f"a {deepest.kind} impact at {deepest.impact_speed:.3g} d/tau overlaps up to "
+                   f"{deepest.max_overlap:.3g} d (> {MAX_IMPACT_OVERLAP:g} d): contacts are soft for this pour height")
     return out
 
 

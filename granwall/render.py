@@ -146,7 +146,7 @@ def geometry(scene: Scene) -> dict:
         "skin": 0.2 * d,
         "base_radius": radius - d / 2, "base_lo": d / 2, "base_hi": scene.base.thickness - d / 2,
         "base_count": max(1, int(scene.base.packing_fraction * base_volume / grain)),
-        "pour_radius": radius - d, "pour_lo": fill.height - fill.thickness, "pour_hi": fill.height - d / 2,
+        "pour_radius": radius - 0.55 * d, "pour_lo": fill.height - fill.thickness, "pour_hi": fill.height - d / 2,
         "wall_lo": -(travel + 10 * d), "wall_hi": box_hi + travel + 10 * d,
         "profile_top": slab * math.ceil(box_hi / slab),
     }

@@ -86,35 +86,66 @@ class Fill(Strict):
     height: float = Field(180.0, gt=0, description="top of the insertion region above the floor (d)")
     thickness: float = Field(10.0, gt=0, description="height of the insertion region (d)")
     volume_fraction: float = Field(0.3, gt=0, le=0.5, description="fix pour volume fraction per insertion")
+    drop_height: Optional[float] = Field(
+        None, gt=0, description="grains enter the pour region with the speed of a free fall from this "
+        "height (d): a pour from drop_height without simulating the flight above 'height'; null = at rest")
     max_time: float = Field(5_000.0, gt=0, description="cap on the pour (tau)")
+
+    @model_validator(mode="after")
+    def _drop_above_insertion(self):
+        if self.drop_height is not None and self.drop_height < self.height:
+            raise ValueError(f"fill.drop_height = {self.drop_height} d is below fill.height = {self.height} d: "
+                             "grains can only enter the pour region falling from above it")
+        return self
+
+    @property
+    def entry_speed(self) -> float:
+        """Downward speed (d/tau) of grains entering the pour region (g = 1)."""
+        return math.sqrt(2.0 * (self.drop_height - self.height)) if self.drop_height else 0.0
+
+    @property
+    def impact_height(self) -> float:
+        """Height (d) the grains effectively fall from."""
+        return self.drop_height or self.height
 
 
 class Quiesce(Strict):
     """Run until the kinetic energy per mobile particle falls below ke_threshold.
 
-    A *rattler* is a grain whose own kinetic energy exceeds the whole packing's budget
-    N x ke_threshold, so that the criterion cannot be met while it moves: e.g. a sphere
-    rolling round the side wall on top of the pile, which nothing in the contact model damps
-    (docs/rattlers.md). With ``rattlers: quench`` (the default) the stage stops the rattlers
-    (velocity and spin set to zero) once the rest of the packing is quiescent and there are
-    at most ``max_rattlers`` of them, then goes on until the whole packing meets the paper's
-    criterion; with ``report`` it never intervenes. Either way the stage's end marker and the
-    manifest name the rattlers left, the hottest grain and how many grains were quenched.
+    A *rattler* is a free grain (touching at most one other grain) whose horizontal plus
+    rotational kinetic energy exceeds the whole packing's budget N x ke_threshold, so that the
+    criterion cannot be met while it moves: e.g. a sphere rolling round the side wall on top of
+    the pile, which nothing in the contact model damps (docs/rattlers.md). Once the rest of the
+    packing meets the criterion and at most ``max_rattlers`` grains are rattlers:
+
+    * ``exclude`` (default): the stage ends there. The physics is untouched; the paper's
+      criterion is not met, so the stage is reported not quiescent, with verdict 'rattlers'
+      (measured: the packing's stress is that of the packing at rest, to 0.1 %);
+    * ``quench``: the rattlers' horizontal velocity and spin are set to zero (gravity brings
+      them down onto the pile) and the stage goes on until the whole packing meets the
+      criterion (measured: the landing changes slab sigma_zz by up to 5 % of N m g / pi R^2 in a
+      200-grain pile);
+    * ``report``: nothing happens; the stage runs until the criterion or its cap.
+
+    Every policy names the rattlers in the stage's end marker and the manifest (rattlers,
+    ke_pp_rest, the hottest grain's ke_max, id, r, z and contacts, quenched, verdict).
     """
 
     ke_threshold: float = Field(1e-8, gt=0, description="quiescence criterion E_k per particle (mgd)")
     max_time: float = Field(200.0, gt=0, description="cap on the stage (tau)")
     check_every: float = Field(0.5, gt=0, description="interval between quiescence checks (tau)")
-    rattlers: Literal["quench", "report"] = Field(
-        "quench",
-        description="grains that alone hold E_k per grain above ke_threshold: 'quench' stops them once "
-        "the rest is quiescent (docs/rattlers.md: the stress is unchanged), 'report' only names them",
+    rattlers: Literal["exclude", "quench", "report"] = Field(
+        "exclude",
+        description="free grains that alone hold E_k per grain above ke_threshold: 'exclude' ends the stage "
+        "once the rest is quiescent (reported not quiescent, verdict 'rattlers'), 'quench' stops their "
+        "horizontal motion and spin and goes on until the whole packing is quiescent, 'report' only names them "
+        "(docs/rattlers.md)",
     )
     max_rattlers: int = Field(
         10, ge=1, le=10_000,
-        description="quench only when at most this many grains are rattlers (more: the packing still moves)",
+        description="at most this many rattlers are excluded or quenched (more: the packing still moves)",
     )
-    max_quenches: int = Field(5, ge=1, le=100, description="quench at most this many times per stage")
+    max_quenches: int = Field(10, ge=1, le=1000, description="quench at most this many times per stage")
 
 
 class Settle(Quiesce):
@@ -226,7 +257,7 @@ def contact_times(scene: Scene) -> list[physics.ContactTimes]:
     """
     c, p = scene.contact, scene.particles
     speeds = [1.0] + [abs(s.wall_velocity) for s in scene.protocol if isinstance(s, MoveWall)]
-    speeds += [physics.free_fall_speed(s.height) for s in scene.protocol if isinstance(s, Fill)]
+    speeds += [physics.free_fall_speed(s.impact_height) for s in scene.protocol if isinstance(s, Fill)]
     m, r = p.mass, p.diameter / 2.0
     kt_pair = c.kt_value if c.has_friction else 0.0
     kt_wall = c.kt_value if c.wall_has_friction else 0.0

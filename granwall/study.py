@@ -5,7 +5,7 @@ at a time: the time step as a fraction of the contact time (t_c/dt), the normal 
 (dt scaled with the contact time, so t_c/dt stays the reference's), the system size (R and N at
 a fixed height-to-radius ratio, the pour region scaled with R), the quiescence threshold of
 every settle/relax stage, the contact law (Hooke / Hertz), and, on the reference scene, MPI
-ranks and OpenMP threads (cost only) and a second seed (the packing-to-packing noise). Each
+ranks and OpenMP threads (cost only) and other seeds (the packing-to-packing noise). Each
 variant is a full granwall campaign run by pipeline.run_campaign in OUTDIR/<variant>/, so a
 rerun skips finished variants. granwall.study_table turns the run folders into the table,
 the Pareto plots and a summary. Units: lj, d = m = g = 1; times in tau, CPU time in seconds.
@@ -39,8 +39,8 @@ THRESHOLDS = (1e-8, 1e-6, 1e-4)
 #: MPI ranks and OpenMP threads tried on the reference scene (cost, not physics).
 RANKS = (2,)
 THREADS = (2,)
-#: Added to the reference seed for the noise variant (another poured packing).
-SEED_OFFSET = 1000
+#: Added to the reference seed for the noise variants (other poured packings, same settings).
+SEED_OFFSETS = (1000, 2000, 3000)
 #: Scene paths (flattened, protocol stages by index) each axis may change.
 AXIS_PATHS = {
     "reference": set(), "ranks": set(), "threads": set(), "seed": {"seed"},
@@ -91,6 +91,12 @@ def contact_time(scene: Scene) -> float:
     return scene.contact_times()[0].contact_time
 
 
+def _sci(x: float, prefix: str = "") -> str:
+    """2e+04 -> '2e4', 1e-06 -> '1e-6' (folder names and labels)."""
+    mantissa, exponent = f"{x:.0e}".split("e")
+    return f"{prefix}{mantissa}e{int(exponent)}"
+
+
 def _variant(ref: dict, name: str, axis: str, label: str, edit=None, **kw) -> Variant:
     raw = copy.deepcopy(ref)
     if edit:
@@ -128,7 +134,7 @@ def stiffness_variants(ref: dict, scene: Scene) -> list[Variant]:
 
         def edit(raw, kn=kn, dt=dt):
             raw["contact"]["kn"], raw["timestep"] = kn, dt
-        out.append(_variant(ref, f"kn{kn:.0e}".replace("+0", ""), "stiffness", f"kn = {kn:.0e}", edit))
+        out.append(_variant(ref, _sci(kn, "kn"), "stiffness", f"kn = {_sci(kn)} mg/d", edit))
     return out
 
 
@@ -163,7 +169,7 @@ def threshold_variants(ref: dict, scene: Scene) -> list[Variant]:
             for stage in raw["protocol"]:
                 if "ke_threshold" in stage:
                     stage["ke_threshold"] = ke
-        out.append(_variant(ref, f"ke{ke:.0e}".replace("-0", "-"), "quiescence", f"E_k <= {ke:.0e} mgd", edit))
+        out.append(_variant(ref, _sci(ke, "ke"), "quiescence", f"E_k <= {_sci(ke)} mgd", edit))
     return out
 
 
@@ -173,13 +179,17 @@ def law_variants(ref: dict, scene: Scene) -> list[Variant]:
     return [_variant(ref, other, "contact_law", f"{other.capitalize()} contacts", _set("contact.model", other))]
 
 
+def noise_variants(ref: dict, scene: Scene) -> list[Variant]:
+    """The reference settings with other seeds: other poured packings, the noise of one packing."""
+    return [_variant(ref, "seed" if k == 1 else f"seed{k}", "seed", f"seed {scene.seed + offset}",
+                     _set("seed", scene.seed + offset), role="noise")
+            for k, offset in enumerate(SEED_OFFSETS, start=1)]
+
+
 def cost_variants(ref: dict, scene: Scene) -> list[Variant]:
-    """The reference scene on more MPI ranks or OpenMP threads, and with another seed."""
+    """The reference scene on more MPI ranks or OpenMP threads (same physics, other cost)."""
     out = [_variant(ref, f"mpi{n}", "ranks", f"{n} MPI ranks", mpi=n, role="cost") for n in RANKS]
-    out += [_variant(ref, f"omp{n}", "threads", f"{n} OpenMP threads", omp=n, role="cost") for n in THREADS]
-    out.append(_variant(ref, "seed", "seed", f"seed {scene.seed + SEED_OFFSET}",
-                        _set("seed", scene.seed + SEED_OFFSET), role="noise"))
-    return out
+    return out + [_variant(ref, f"omp{n}", "threads", f"{n} OpenMP threads", omp=n, role="cost") for n in THREADS]
 
 
 def variants(raw: dict) -> list[Variant]:
@@ -188,7 +198,7 @@ def variants(raw: dict) -> list[Variant]:
     scene = Scene.model_validate(_scene_part(ref))
     out = [Variant("reference", "reference", "reference", ref, role="reference")]
     for make in (timestep_variants, stiffness_variants, size_variants, threshold_variants, law_variants,
-                 cost_variants):
+                 noise_variants, cost_variants):
         out += make(ref, scene)
     for v in out:
         v.scene  # validates: a variant the schema refuses (unstable dt, ...) fails here, before any run
@@ -231,7 +241,9 @@ def allowed(axis: str, path: str) -> bool:
 
 def run_variant(v: Variant, outdir: Path) -> dict:
     """Run ``v``'s campaign in OUTDIR/<name>/ (finished runs are skipped); write study_cost.json
-    with the CPU seconds its LAMMPS processes used (getrusage of the children) when it ran."""
+    with the CPU seconds its LAMMPS processes used (getrusage of the children, user + system)
+    when this call ran all of it (None when it only finished part). Clean at jobs = 1 only:
+    getrusage counts every child of this process."""
     from .pipeline import run_campaign  # noqa: PLC0415
 
     folder = outdir / v.name
@@ -241,8 +253,9 @@ def run_variant(v: Variant, outdir: Path) -> dict:
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cost = {"variant": v.name, "ran": outcome.done, "skipped": outcome.skipped, "failed": outcome.failed,
             "mpi": v.mpi, "omp": v.omp, "wall_seconds": round(time.monotonic() - t0, 2)}
-    if outcome.done:
-        cost["cpu_seconds_measured"] = round(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime, 2)
+    if outcome.done:  # only a variant run whole in this call has its CPU time measured
+        used = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+        cost["cpu_seconds_measured"] = None if outcome.skipped or outcome.failed else round(used, 2)
         (folder / "study_cost.json").write_text(json.dumps(cost, indent=1) + "\n")
     return cost
 

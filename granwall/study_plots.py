@@ -19,9 +19,11 @@ from .study_table import STATES, pareto_front
 TITLES = {"sat_stress": "saturation stress (fit)", "kappa": "kappa", "janssen_l": "Janssen length l",
           "sigma_base": "sigma_zz at the base (model-free)", "packing_fraction": "packing fraction",
           "pile_height": "pile height", "wall_zeta": "mean wall zeta", "max_overlap": "max pair overlap"}
+FITTED = {"sat_stress", "kappa", "janssen_l"}
 STATE_TEXT = {"orig": "original packing", "relax": "after the relax"}
 #: Columns of the markdown summary: (error column, heading).
-SUMMARY = [("err_orig_sat_stress", "sat. stress orig"), ("err_relax_sat_stress", "sat. stress relax"),
+SUMMARY = [("err_orig_sigma_base", "sigma_base orig"), ("err_relax_sigma_base", "sigma_base relax"),
+           ("err_relax_sat_stress", "sat. stress relax"),
            ("err_relax_kappa", "kappa relax"), ("err_orig_packing_fraction", "phi orig"),
            ("err_relax_pile_height", "height relax"), ("err_relax_wall_zeta", "wall zeta relax"),
            ("err_relax_max_overlap", "max overlap relax")]
@@ -35,9 +37,9 @@ def pareto_plot(df: pd.DataFrame, column: str, noise_level: float, stem: Path) -
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
     done = df[(df["status"] == "done") & df[f"err_{column}"].notna()]
-    cost, err = done["cpu_seconds"].to_numpy(float), 100 * np.abs(done[f"err_{column}"].to_numpy(float))
+    cost, err = done["cost_seconds"].to_numpy(float), 100 * np.abs(done[f"err_{column}"].to_numpy(float))
     front = pareto_front(cost, err)
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
     if math.isfinite(noise_level):
         ax.axhspan(0, 100 * noise_level, color="0.88", label=f"packing noise ({100 * noise_level:.2g}%)")
     order = np.argsort(cost[front])
@@ -46,11 +48,19 @@ def pareto_plot(df: pd.DataFrame, column: str, noise_level: float, stem: Path) -
         ax.plot(x, y, "o", color="C3" if on else "C0", ms=5)
         ax.annotate(row["variant"], (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7)
     state, name = column.split("_", 1)
-    ax.set(xscale="log", xlabel="CPU time (core-seconds: loop time x ranks x threads)",
-           ylabel="|relative error| vs reference (%)", title=f"{TITLES[name]}, {STATE_TEXT[state]}")
+    ok = df.loc[df["variant"] == "reference", f"{state}_fit_ok"] if f"{state}_fit_ok" in df else pd.Series([True])
+    note = "" if name not in FITTED or bool(ok.iloc[0]) else "\n(fit undetermined at the reference: l stderr > l/2)"
+    ax.set(xscale="log", xlabel="CPU seconds (measured; else loop time x ranks x threads)",
+           ylabel="|relative error| vs reference (%)", title=f"{TITLES[name]}, {STATE_TEXT[state]}{note}")
     ax.set_yscale("symlog", linthresh=1.0)
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.set_ylim(0, max(float(np.nanmax(err)) if err.size else 1.0, 100 * noise_level if math.isfinite(noise_level)
+                       else 0.0, 1.0) * 2.0)
+    plain = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+    ax.xaxis.set_major_formatter(plain)
+    ax.xaxis.set_minor_formatter(plain)
+    ax.tick_params(axis="x", which="minor", labelsize=7)
+    ax.yaxis.set_major_formatter(plain)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     fig.tight_layout()
     stem.parent.mkdir(parents=True, exist_ok=True)
     out = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
@@ -80,17 +90,18 @@ def _pct(x) -> str:
 def summary_markdown(df: pd.DataFrame, noise: pd.Series) -> str:
     """A markdown table: variant, cost, speedup, throughput and the main relative errors, then
     the noise row (rms error of the runs with the reference's physics)."""
-    heads = ["variant", "setting", "CPU s", "wall s", "speedup", "M atom-steps/s"] + [h for _, h in SUMMARY]
+    heads = ["variant", "setting", "CPU s", "loop x cores s", "wall s", "speedup", "M atom-steps/s"] + [h for _, h in SUMMARY]
     lines = ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
     for _, r in df.iterrows():
         if r.get("status") != "done":
             lines.append(f"| {r['variant']} | {r['label']} | {r.get('status')} |" + " |" * (len(heads) - 3))
             continue
-        cells = [r["variant"], r["label"], f"{r['cpu_seconds']:.0f}", f"{r['wall_seconds']:.0f}",
+        cells = [r["variant"], r["label"], f"{r['cost_seconds']:.0f}", f"{r['cpu_seconds']:.0f}",
+                 f"{r['wall_seconds']:.0f}",
                  f"{r['speedup']:.2f}", f"{r['matom_steps_per_s']:.2f}"]
         cells += [_pct(r.get(c)) for c, _ in SUMMARY]
         lines.append("| " + " | ".join(cells) + " |")
-    cells = ["noise", "rms of seed/ranks/threads", "", "", "", ""] + [
+    cells = ["noise", "rms of seed/ranks/threads", "", "", "", "", ""] + [
         "" if not np.isfinite(noise.get(c, math.nan)) else f"{100 * noise[c]:.1f}%" for c, _ in SUMMARY]
     lines.append("| " + " | ".join(cells) + " |")
     return "# Accuracy study\n\n" + "\n".join(lines) + "\n"

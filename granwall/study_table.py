@@ -3,7 +3,8 @@
 Per variant (OUTDIR/<variant>/, one packing run and one motion run): the cost -- CPU seconds as
 the sum of stage loop_seconds x ranks x threads (``cpu_seconds``; the core-seconds the run held),
 the CPU seconds its processes really used when the study ran it (``cpu_seconds_measured``,
-getrusage), wall seconds, M atom-steps/s -- and the paper's observables for the original
+getrusage), ``cost_seconds`` (the measured one where known: the plots' axis), wall seconds,
+M atom-steps/s -- and the paper's observables for the original
 packing (``orig_*``, end of settle) and after the relax (``relax_*``): saturation stress,
 kappa and Janssen length l (Vanel-Clement fit for the original packing, Janssen after the
 relax, as in the paper), the model-free sigma_base, packing fraction, pile height, mean wall
@@ -48,7 +49,9 @@ def state_physics(run, label: str, model: str) -> dict:
     out = {"pile_height": z0 - setup.base_top, "packing_fraction": phi}
     fit = obs.fit_profile(prof, setup, z0, phi).get(model)
     if not isinstance(fit, str) and fit is not None:
-        out |= {"sat_stress": fit.saturation_stress, "kappa": fit.kappa, "janssen_l": fit.params["janssen_length"]}
+        out |= {"sat_stress": fit.saturation_stress, "kappa": fit.kappa, "janssen_l": fit.params["janssen_length"],
+                "janssen_l_stderr": fit.stderr["janssen_length"], "fit_rms": fit.rms,
+                "fit_ok": bool(fit.stderr["janssen_length"] < 0.5 * fit.params["janssen_length"])}
     try:
         out["sigma_base"] = obs.fits.saturation_stress_estimate(prof["z"], prof["sigma_zz"], setup.base_top + 1.0)
     except ValueError:
@@ -129,10 +132,21 @@ def relative_errors(df: pd.DataFrame, reference: str = "reference") -> pd.DataFr
         values = pd.to_numeric(df[col], errors="coerce")
         base = pd.to_numeric(pd.Series([ref[col]]), errors="coerce").iloc[0]
         if col.split("_", 1)[1] in LENGTHS:
-            values, base = values * scale, base  # the reference's scale is 1
+            values = values * scale  # the reference's own scale is 1
         df[f"err_{col}"] = (values - base) / abs(base) if base and math.isfinite(base) else math.nan
     if "cpu_seconds" in df:
-        df["speedup"] = ref["cpu_seconds"] / df["cpu_seconds"]
+        df = with_cost(df)
+        df["speedup"] = df.loc[df["variant"] == reference, "cost_seconds"].iloc[0] / df["cost_seconds"]
+    return df
+
+
+def with_cost(df: pd.DataFrame) -> pd.DataFrame:
+    """cost_seconds: the measured CPU seconds (getrusage, robust to other load on the machine)
+    where the study ran the variant itself, else cpu_seconds (loop time x ranks x threads, which
+    other processes on the same cores inflate); cost_source says which."""
+    measured = pd.to_numeric(df.get("cpu_seconds_measured", pd.Series(np.nan, index=df.index)), errors="coerce")
+    df["cost_seconds"] = measured.fillna(df["cpu_seconds"])
+    df["cost_source"] = np.where(measured.notna(), "getrusage", "loop x ranks x threads")
     return df
 
 
