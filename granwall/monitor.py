@@ -39,6 +39,7 @@ class StageRecord:
     kind: str
     begin_step: int
     max_steps: int
+    target: int = 0  # grains to insert (fill)
     end: dict = field(default_factory=dict)
     loop_seconds: float = 0.0
     atom_steps: float = 0.0
@@ -93,7 +94,7 @@ def _feed(state: LogState, line: str) -> None:
         info = _pairs(m.group(3))
         if m.group(1) == "begin":
             state.stages.append(StageRecord(m.group(2), str(info.get("kind", "")), info.get("step", 0),
-                                            info.get("max_steps", 0)))
+                                            info.get("max_steps", 0), info.get("target", 0)))
         elif state.current is not None:
             state.current.end = info
     elif m := _LOOP.match(line):
@@ -122,7 +123,7 @@ def _number(text: str) -> float:
         return float("nan")
 
 
-def progress(state: LogState, particles: int) -> tuple[str, float]:
+def progress(state: LogState) -> tuple[str, float]:
     """(stage label, fraction of that stage done); fill progresses by grains inserted."""
     stage = state.current
     if stage is None:
@@ -130,7 +131,7 @@ def progress(state: LogState, particles: int) -> tuple[str, float]:
     if stage.done:
         return (stage.label, 1.0)
     if stage.label == "fill":
-        return ("fill", min(1.0, state.thermo.get("v_n_mobile", 0.0) / max(particles, 1)))
+        return ("fill", min(1.0, state.thermo.get("v_n_mobile", 0.0) / max(stage.target, 1)))
     done = max(0, state.step - stage.begin_step)
     return (stage.label, min(1.0, done / max(stage.max_steps, 1)))
 

@@ -30,7 +30,7 @@ class RunProgress:
         return self.bars.__exit__(*exc)
 
     def update(self, run: str, state: LogState) -> None:
-        stage, fraction = progress(state, int(state.thermo.get("v_n_mobile", 0)) or 1)
+        stage, fraction = progress(state)
         if run not in self.tasks:
             self.tasks[run] = (self.bars.add_task("", total=100, run=run[:34], stage="", info=""), time.monotonic(), "")
         task, started, last_stage = self.tasks[run]
@@ -82,7 +82,7 @@ def _row(folder: Path, m: dict) -> list[str]:
     if status == "running" and not m.get("batch_job") and not alive(m.get("pid")):
         status = "interrupted"  # its process is gone: granwall run --resume continues it
     state = parse_log(folder / "log.lammps") if status == "running" else None
-    stage, frac = progress(state, m.get("particles", 1)) if state else ("", 1.0 if status == "done" else 0.0)
+    stage, frac = progress(state) if state else ("", 1.0 if status == "done" else 0.0)
     note = ""
     if m.get("error"):
         note = f"{m['error']['stage']}: {m['error']['reason']}"[:80]

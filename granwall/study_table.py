@@ -120,23 +120,36 @@ def columns() -> list[str]:
     return [f"{s}_{q}" for s in STATES for q in QUANTITIES]
 
 
+#: Roles whose runs share the reference's physics settings (the reference ensemble).
+ENSEMBLE = ("reference", "noise", "cost")
+
+
+def scaled(df: pd.DataFrame, col: str, r_ref: float) -> pd.Series:
+    """Column ``col`` as numbers, LENGTHS multiplied by R_ref / R (Janssen scaling)."""
+    values = pd.to_numeric(df[col], errors="coerce")
+    if col.split("_", 1)[1] in LENGTHS and "radius" in df:
+        values = values * r_ref / pd.to_numeric(df["radius"], errors="coerce")
+    return values
+
+
 def relative_errors(df: pd.DataFrame, reference: str = "reference") -> pd.DataFrame:
-    """Add err_<col> = (x - x_ref) / |x_ref| for every physics column and speedup = reference
-    cpu_seconds / cpu_seconds; LENGTHS are scaled by R_ref / R first."""
+    """Add, for every physics column, err_<col> = (x - x_ref) / |x_ref| against the reference
+    variant and dev_<col> = (x - mean) / |mean| against the mean of the reference ensemble (the
+    done runs with the reference's settings: roles ENSEMBLE); LENGTHS are scaled by R_ref / R
+    first. Add cost_seconds, cost_source and speedup = reference cost_seconds / cost_seconds."""
     df = df.copy()
-    ref = df.loc[df["variant"] == reference].iloc[0]
-    scale = ref.get("radius", 1.0) / df["radius"] if "radius" in df else 1.0
+    is_ref = df["variant"] == reference
+    r_ref = float(df.loc[is_ref, "radius"].iloc[0]) if "radius" in df else 1.0
+    same = df["role"].isin(ENSEMBLE) & (df.get("status", pd.Series("done", index=df.index)) == "done")
     for col in columns():
         if col not in df:
             continue
-        values = pd.to_numeric(df[col], errors="coerce")
-        base = pd.to_numeric(pd.Series([ref[col]]), errors="coerce").iloc[0]
-        if col.split("_", 1)[1] in LENGTHS:
-            values = values * scale  # the reference's own scale is 1
-        df[f"err_{col}"] = (values - base) / abs(base) if base and math.isfinite(base) else math.nan
+        values = scaled(df, col, r_ref)
+        for prefix, base in (("err", values[is_ref].iloc[0]), ("dev", values[same].mean())):
+            df[f"{prefix}_{col}"] = (values - base) / abs(base) if base and math.isfinite(base) else math.nan
     if "cpu_seconds" in df:
         df = with_cost(df)
-        df["speedup"] = df.loc[df["variant"] == reference, "cost_seconds"].iloc[0] / df["cost_seconds"]
+        df["speedup"] = df.loc[is_ref, "cost_seconds"].iloc[0] / df["cost_seconds"]
     return df
 
 
@@ -151,11 +164,18 @@ def with_cost(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def noise(df: pd.DataFrame) -> pd.Series:
-    """Per error column: rms relative error of the runs with the reference's physics settings
-    (role noise or cost: another seed, other ranks/threads), i.e. packing-to-packing scatter."""
-    same = df[df["role"].isin(["noise", "cost"]) & (df["status"] == "done")]
-    errs = same[[c for c in df if c.startswith("err_")]].apply(pd.to_numeric, errors="coerce")
-    return np.sqrt((errs**2).mean())
+    """Per dev_<col>: the scatter of one packing, std / |mean| (ddof 1) of the reference
+    ensemble's values (the reference, other seeds, other ranks/threads); NaN with < 2 runs."""
+    same = df[df["role"].isin(ENSEMBLE) & (df["status"] == "done")]
+    devs = same[[c for c in df if c.startswith("dev_")]].apply(pd.to_numeric, errors="coerce")
+    return devs.std(ddof=1)
+
+
+def ensemble(df: pd.DataFrame) -> pd.DataFrame:
+    """Mean, std and count of every physics column over the reference ensemble."""
+    same = df[df["role"].isin(ENSEMBLE) & (df["status"] == "done")]
+    values = same[[c for c in columns() if c in df]].apply(pd.to_numeric, errors="coerce")
+    return pd.DataFrame({"mean": values.mean(), "std": values.std(ddof=1), "n": values.count()})
 
 
 def pareto_front(cost, error) -> np.ndarray:
@@ -171,13 +191,16 @@ def pareto_front(cost, error) -> np.ndarray:
 
 
 def write_all(variants, outdir: Path) -> Path:
-    """Table (CSV + Parquet), Pareto plots and accuracy.md under ``outdir``; return the CSV."""
+    """accuracy.csv/.parquet (one row per variant), reference_ensemble.csv/.parquet (mean, std, n
+    of each quantity over the reference ensemble), pareto/*.png|pdf and accuracy.md under
+    ``outdir``; return the path of accuracy.csv."""
     from .report import write_table  # noqa: PLC0415
     from .study_plots import pareto_plots, summary_markdown  # noqa: PLC0415
 
     outdir = Path(outdir)
     df = table(variants, outdir)
     write_table(df, outdir / "accuracy")
+    write_table(ensemble(df).rename_axis("quantity").reset_index(), outdir / "reference_ensemble")
     pareto_plots(df, noise(df), outdir / "pareto")
     (outdir / "accuracy.md").write_text(summary_markdown(df, noise(df)))
     return outdir / "accuracy.csv"

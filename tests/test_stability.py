@@ -220,6 +220,11 @@ def test_quiescence_stages_exclude_rattlers_by_default():
     for text, policy in [(exclude, "exclude"), (quench, "quench"), (report, "report")]:
         assert f"policy {policy} verdict ${{verdict}}" in text
         assert "fix             speed_blowup all halt" in text and "fix             overlap_blowup all halt" in text
+    bare = Scene(particles={"count": 500}, container={"radius": 4.0}, protocol=[{"stage": "fill"}, {"stage": "settle"}],
+                 observe={"profiles": None, "contacts": None, "snapshots": False})
+    text = render.render_deck(bare, "packing", {"name": "t", "hash": "0"}).text
+    assert "fix             speed_blowup all halt" in text  # always guarded
+    assert "pair/local" not in text and "overlap_max" not in text  # overlaps only with the contact observables
 
 
 def test_guard_limits_are_numerical_not_physical():
