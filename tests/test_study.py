@@ -160,8 +160,12 @@ def test_table_errors_noise_and_pareto_on_fabricated_runs(tmp_path):
     assert df.loc["cheap", "err_orig_max_overlap"] == pytest.approx(2.0, rel=1e-6)
     assert df.loc["reference", "relax_wall_zeta"] == pytest.approx(0.5)
     assert df.loc["reference", "relax_pile_height"] == pytest.approx(16.5)
+    # the reference ensemble (reference + seed): mean l = 4.04 d, scatter std/mean = 1.4 %
+    assert df.loc["cheap", "dev_relax_janssen_l"] == pytest.approx(4.4 / 4.04 - 1, abs=2e-3)
     noise = study_table.noise(df.reset_index())
-    assert noise["err_relax_janssen_l"] == pytest.approx(0.02, abs=2e-3)
+    assert noise["dev_relax_janssen_l"] == pytest.approx(np.std([4.0, 4.08], ddof=1) / 4.04, rel=0.05)
+    ens = study_table.ensemble(df.reset_index())
+    assert ens.loc["relax_janssen_l", "mean"] == pytest.approx(4.04, rel=1e-3) and ens.loc["relax_janssen_l", "n"] == 2
     assert (df["cost_seconds"] == df["cpu_seconds"]).all()  # no study_cost.json: loop x ranks x threads
     front = study_table.pareto_front(df["cost_seconds"], df["err_relax_janssen_l"])
     assert list(front) == [True, True, False]
@@ -197,7 +201,8 @@ def test_write_all_makes_table_plots_and_summary(tmp_path, monkeypatch):
     assert len(pd.read_parquet(tmp_path / "accuracy.parquet")) == 3
     assert (tmp_path / "pareto" / "relax_kappa.png").exists() and (tmp_path / "pareto" / "relax_kappa.pdf").exists()
     summary = (tmp_path / "accuracy.md").read_text()
-    assert "| cheap |" in summary and "+10.0%" in summary and "| missing |" not in summary
+    assert "| cheap |" in summary and "**+8.9%**" in summary and "| scatter |" in summary
+    assert (tmp_path / "reference_ensemble.csv").exists()
 
 
 def test_a_variant_that_never_ran_is_listed_as_missing(tmp_path):
