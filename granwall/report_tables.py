@@ -66,8 +66,9 @@ def profile_blocks(run: Run):
     series = run.file("move_wall", "series.dat")
     if series.exists():
         blocks = read_profile(series)
+        start = move_start(run) or blocks[0].step  # the wall starts with the stage, not the first block
         for k, block in enumerate(blocks):
-            yield "series", "move_wall", k, block.step, v * (block.step - blocks[0].step) * run.timestep, block.table
+            yield "series", "move_wall", k, block.step, v * (block.step - start) * run.timestep, block.table
     for label in run.labels():
         path = run.file(label, "profile.dat")
         if path.exists():
