@@ -94,7 +94,9 @@ def status_of(folder: Path) -> str:
 def set_aside(folder: Path) -> Path | None:
     """Move the outputs of an unfinished earlier try into previous-<time>/ (nothing is deleted)."""
     keep = {"params.json", "manifest.json", render.PACKING_DECK, render.MOTION_DECK}
-    stale = [p for p in folder.iterdir() if p.name not in keep and not p.name.startswith("previous-")]
+    batch = ("job.", "previous-")  # the batch job's own files stay where the scheduler writes them
+    stale = [p for p in folder.iterdir() if p.name not in keep and not p.name.startswith(batch)
+             and p.suffix not in (".out", ".err")]
     if not stale:
         return None
     target = folder / f"previous-{time.strftime('%Y%m%dT%H%M%S')}"
@@ -112,7 +114,8 @@ def start(folder: Path, mpi: int, omp: int, on_progress, resume: bool, **launch)
         return manifest
     point = resume_point(folder, manifest["timestep"]) if resume and manifest["status"] != "pending" else None
     if point is None:
-        set_aside(folder)
+        if manifest["status"] != "pending":
+            set_aside(folder)
         return execute(folder, mpi, omp, on_progress, **launch)
     scene = Scene.model_validate(read_json(folder / "params.json"))
     restart = None if manifest["kind"] == "packing" else f"../{manifest['packing']}/{render.FINAL_RESTART}"

@@ -41,20 +41,18 @@ RANKS = (2,)
 THREADS = (2,)
 #: Added to the reference seed for the noise variants (other poured packings, same settings).
 SEED_OFFSETS = (1000, 2000, 3000)
-#: Scene paths (flattened, protocol stages by index) each axis may change.
-AXIS_PATHS = {
-    "reference": set(), "ranks": set(), "threads": set(), "seed": {"seed"},
-    "timestep": {"timestep"}, "stiffness": {"contact.kn", "timestep"}, "contact_law": {"contact.model"},
-    "size": {"particles.count", "container.radius", "protocol.0.height", "protocol.0.thickness"},
-    "quiescence": {"protocol.*.ke_threshold"},
-}
+#: Settings also run with every seed of SEED_OFFSETS (role replicate): the cheap ones a user is
+#: most likely to pick, so that their deviations can be told from the scatter of one packing.
+REPLICATED = ("dt-tc12", "kn2e4")
 
 
 @dataclass(frozen=True)
 class Variant:
     """One point of the study: its folder ``name``, the ``axis`` it changes, a readable
     ``label``, its campaign dict ``raw`` (a resolved scene plus name/description), the MPI
-    ranks and OpenMP threads it runs with, and its ``role``: reference, setting, cost, noise."""
+    ranks and OpenMP threads it runs with, its ``role`` (reference, setting, noise: the
+    reference's settings with another seed, replicate: a setting with another seed, cost:
+    other ranks/threads) and the ``setting`` its runs belong to (default: its own name)."""
 
     name: str
     axis: str
@@ -63,10 +61,23 @@ class Variant:
     mpi: int = 1
     omp: int = 1
     role: str = "setting"
+    setting: str = ""
+
+    @property
+    def group(self) -> str:
+        """The setting whose ensemble this variant belongs to."""
+        return self.setting or self.name
 
     @property
     def scene(self) -> Scene:
         return campaign_mod.from_dict(self.raw, source=self.name).runs[0].scene
+
+    def run_folders(self) -> tuple[str, str] | None:
+        """Names of its (packing, motion) run folders; None for a variant without a scene."""
+        if not self.raw:
+            return None
+        run = campaign_mod.from_dict(self.raw, source=self.name).runs[0]
+        return run.packing_folder, run.folder
 
 
 def load_raw(path: Path) -> dict:
@@ -181,9 +192,23 @@ def law_variants(ref: dict, scene: Scene) -> list[Variant]:
 
 def noise_variants(ref: dict, scene: Scene) -> list[Variant]:
     """The reference settings with other seeds: other poured packings, the noise of one packing."""
-    return [_variant(ref, "seed" if k == 1 else f"seed{k}", "seed", f"seed {scene.seed + offset}",
-                     _set("seed", scene.seed + offset), role="noise")
+    return [_variant(ref, _seed_name(k), "seed", f"seed {scene.seed + offset}",
+                     _set("seed", scene.seed + offset), role="noise", setting="reference")
             for k, offset in enumerate(SEED_OFFSETS, start=1)]
+
+
+def _seed_name(k: int) -> str:
+    return "seed" if k == 1 else f"seed{k}"
+
+
+def replicate_variants(settings: list[Variant], scene: Scene) -> list[Variant]:
+    """Each REPLICATED setting again with every seed of SEED_OFFSETS."""
+    out = []
+    for v in (v for v in settings if v.name in REPLICATED):
+        for k, offset in enumerate(SEED_OFFSETS, start=1):
+            out.append(_variant(v.raw, f"{v.name}-{_seed_name(k)}", v.axis, f"{v.label}, seed {scene.seed + offset}",
+                                _set("seed", scene.seed + offset), role="replicate", setting=v.name))
+    return out
 
 
 def cost_variants(ref: dict, scene: Scene) -> list[Variant]:
@@ -198,8 +223,9 @@ def variants(raw: dict) -> list[Variant]:
     scene = Scene.model_validate(_scene_part(ref))
     out = [Variant("reference", "reference", "reference", ref, role="reference")]
     for make in (timestep_variants, stiffness_variants, size_variants, threshold_variants, law_variants,
-                 noise_variants, cost_variants):
+                 noise_variants):
         out += make(ref, scene)
+    out += replicate_variants(out, scene) + cost_variants(ref, scene)
     for v in out:
         v.scene  # validates: a variant the schema refuses (unstable dt, ...) fails here, before any run
     return out
@@ -229,27 +255,22 @@ def changed_paths(reference: Scene, other: Scene) -> set[str]:
     return {k for k in a.keys() | b.keys() if a.get(k) != b.get(k)}
 
 
-def allowed(axis: str, path: str) -> bool:
-    """Whether ``axis`` may change the scene path ``path`` (AXIS_PATHS, '*' matches an index)."""
-    parts = path.split(".")
-    for pattern in AXIS_PATHS[axis]:
-        p = pattern.split(".")
-        if len(p) == len(parts) and all(x in ("*", y) for x, y in zip(p, parts)):
-            return True
-    return False
-
-
 def run_variant(v: Variant, outdir: Path) -> dict:
     """Run ``v``'s campaign in OUTDIR/<name>/ (finished runs are skipped); write study_cost.json
     with the CPU seconds its LAMMPS processes used (getrusage of the children, user + system)
     when this call ran all of it (None when it only finished part). Clean at jobs = 1 only:
-    getrusage counts every child of this process."""
+    getrusage counts every child of this process. A variant that cannot start is reported failed;
+    the study goes on."""
     from .pipeline import run_campaign  # noqa: PLC0415
 
     folder = outdir / v.name
     camp = campaign_mod.from_dict(v.raw, source=v.name)
     before, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.monotonic()
-    outcome = run_campaign(camp, folder, jobs=1, mpi=v.mpi, omp=v.omp)
+    try:
+        outcome = run_campaign(camp, folder, jobs=1, mpi=v.mpi, omp=v.omp)
+    except (CampaignError, OSError, ValueError) as exc:  # e.g. a folder locked by another process
+        return {"variant": v.name, "ran": [], "skipped": [], "failed": {v.name: str(exc)},
+                "wall_seconds": time.monotonic() - t0}
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cost = {"variant": v.name, "ran": outcome.done, "skipped": outcome.skipped, "failed": outcome.failed,
             "mpi": v.mpi, "omp": v.omp, "wall_seconds": round(time.monotonic() - t0, 2)}
@@ -263,7 +284,8 @@ def run_variant(v: Variant, outdir: Path) -> dict:
 def write_plan(vs: list[Variant], outdir: Path, source: Path) -> None:
     """OUTDIR/study.json: the variants (name, axis, label, role, ranks, threads, changed paths)."""
     ref = vs[0].scene
-    rows = [{"name": v.name, "axis": v.axis, "label": v.label, "role": v.role, "mpi": v.mpi, "omp": v.omp,
+    rows = [{"name": v.name, "axis": v.axis, "label": v.label, "role": v.role, "setting": v.group,
+             "mpi": v.mpi, "omp": v.omp,
              "changed": sorted(changed_paths(ref, v.scene))} for v in vs]
     outdir.mkdir(parents=True, exist_ok=True)
     (outdir / "study.json").write_text(json.dumps({"campaign": str(source), "variants": rows}, indent=1) + "\n")

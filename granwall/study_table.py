@@ -21,13 +21,15 @@ import numpy as np
 import pandas as pd
 
 from . import observables as obs
-from .readers import discover_runs, read_atoms, read_pairs, read_profile
+from .readers import discover_runs, load_run, read_atoms, read_pairs, read_profile
 
 #: Physics quantities per state; LENGTHS scale with R (Janssen: l, sigma_sat, H ~ R), so the
 #: size variant's values are compared after multiplying by R_ref / R.
-QUANTITIES = ["sat_stress", "kappa", "janssen_l", "sigma_base", "packing_fraction", "pile_height",
-              "wall_zeta", "max_overlap"]
+QUANTITIES = ["sat_stress", "kappa", "janssen_l", "sigma_base", "wall_fraction", "packing_fraction",
+              "pile_height", "wall_zeta", "max_overlap"]
 LENGTHS = {"sat_stress", "janssen_l", "sigma_base", "pile_height"}
+#: Quantities near zero whose errors are absolute differences (fraction of the weight), not relative.
+ABSOLUTE = {"wall_fraction"}
 STATES = {"orig": "vanel_clement", "relax": "janssen"}  # state -> fit model whose l, kappa are reported
 
 
@@ -46,7 +48,8 @@ def state_physics(run, label: str, model: str) -> dict:
     prof = obs.stress_profile(read_profile(run.file(label, "profile.dat"))[-1].table, setup)
     z0 = obs.pile_height(prof, setup)
     phi = obs.packing_fraction(prof, setup, z0)
-    out = {"pile_height": z0 - setup.base_top, "packing_fraction": phi}
+    out = {"pile_height": z0 - setup.base_top, "packing_fraction": phi,
+           "wall_fraction": obs.loads(prof, setup)["wall_fraction"]}
     fit = obs.fit_profile(prof, setup, z0, phi).get(model)
     if not isinstance(fit, str) and fit is not None:
         out |= {"sat_stress": fit.saturation_stress, "kappa": fit.kappa, "janssen_l": fit.params["janssen_length"],
@@ -70,7 +73,8 @@ def state_physics(run, label: str, model: str) -> dict:
 
 def run_cost(runs) -> dict:
     """Cost of a variant's runs: cpu_seconds (sum of loop_seconds x ranks x threads), loop and
-    wall seconds, M atom-steps/s (all stages together), steps."""
+    wall seconds, steps, matom_steps (the work, M atom-steps: unlike seconds, other load on the
+    machine does not change it) and M atom-steps/s (all stages together)."""
     loop = cpu = wall = msteps = steps = 0.0
     for run in runs:
         share = int(run.manifest.get("mpi_ranks") or 1) * int(run.manifest.get("omp_threads") or 1)
@@ -81,14 +85,19 @@ def run_cost(runs) -> dict:
             steps += (s.get("end_step") or 0) - (s.get("begin_step") or 0)
         wall += float(run.manifest.get("wall_seconds") or 0.0)
     return {"cpu_seconds": cpu, "loop_seconds": loop, "wall_seconds": wall, "steps": int(steps),
-            "matom_steps_per_s": msteps / loop if loop else math.nan}
+            "matom_steps": msteps, "matom_steps_per_s": msteps / loop if loop else math.nan}
 
 
-def measure(folder: Path) -> dict:
+def measure(folder: Path, names: tuple[str, str] | None = None) -> dict:
     """One row of the study table for the variant folder ``folder`` (status 'missing' when
-    nothing ran, 'failed' when a run failed; physics only where the runs are done)."""
+    nothing ran, 'failed' when a run failed; physics only where the runs are done). ``names``:
+    the (packing, motion) run folders of the variant's current parameters -- a folder may also
+    hold runs of older parameters; without ``names`` the first packing and motion run found."""
     folder = Path(folder)
-    runs = discover_runs(folder) if folder.exists() else []
+    if names is not None:
+        runs = [load_run(folder / n) for n in names if (folder / n / "manifest.json").exists()]
+    else:
+        runs = discover_runs(folder) if folder.exists() else []
     packing = next((r for r in runs if r.kind == "packing"), None)
     motion = next((r for r in runs if r.kind == "motion"), None)
     if packing is None or motion is None:
@@ -111,8 +120,8 @@ def measure(folder: Path) -> dict:
 def table(variants, outdir: Path) -> pd.DataFrame:
     """The study table: one row per variant (name, axis, label, role, cost, physics), with
     relative errors against the reference."""
-    rows = [{"variant": v.name, "axis": v.axis, "label": v.label, "role": v.role} | measure(Path(outdir) / v.name)
-            for v in variants]
+    rows = [{"variant": v.name, "axis": v.axis, "label": v.label, "role": v.role, "setting": v.group}
+            | measure(Path(outdir) / v.name, v.run_folders()) for v in variants]
     return relative_errors(pd.DataFrame(rows))
 
 
@@ -120,8 +129,10 @@ def columns() -> list[str]:
     return [f"{s}_{q}" for s in STATES for q in QUANTITIES]
 
 
-#: Roles whose runs share the reference's physics settings (the reference ensemble).
-ENSEMBLE = ("reference", "noise", "cost")
+#: Roles of the reference ensemble: independent pours with the reference's settings (the reference
+#: and other seeds). Ranks/threads runs (role cost) share the settings too but follow the
+#: reference's trajectory for a while (the same pour), so they are not independent packings.
+ENSEMBLE = ("reference", "noise")
 
 
 def scaled(df: pd.DataFrame, col: str, r_ref: float) -> pd.Series:
@@ -136,7 +147,8 @@ def relative_errors(df: pd.DataFrame, reference: str = "reference") -> pd.DataFr
     """Add, for every physics column, err_<col> = (x - x_ref) / |x_ref| against the reference
     variant and dev_<col> = (x - mean) / |mean| against the mean of the reference ensemble (the
     done runs with the reference's settings: roles ENSEMBLE); LENGTHS are scaled by R_ref / R
-    first. Add cost_seconds, cost_source and speedup = reference cost_seconds / cost_seconds."""
+    first; ABSOLUTE quantities get plain differences x - x_ref and x - mean. Add cost_seconds, cost_source and speedup = the ensemble's mean cost_seconds / cost_seconds
+    (one packing's cost scatters too: its quiescence stages end when they end)."""
     df = df.copy()
     is_ref = df["variant"] == reference
     r_ref = float(df.loc[is_ref, "radius"].iloc[0]) if "radius" in df else 1.0
@@ -146,10 +158,15 @@ def relative_errors(df: pd.DataFrame, reference: str = "reference") -> pd.DataFr
             continue
         values = scaled(df, col, r_ref)
         for prefix, base in (("err", values[is_ref].iloc[0]), ("dev", values[same].mean())):
-            df[f"{prefix}_{col}"] = (values - base) / abs(base) if base and math.isfinite(base) else math.nan
+            if col.split("_", 1)[1] in ABSOLUTE:
+                df[f"{prefix}_{col}"] = values - base
+            else:
+                df[f"{prefix}_{col}"] = (values - base) / abs(base) if base and math.isfinite(base) else math.nan
     if "cpu_seconds" in df:
         df = with_cost(df)
-        df["speedup"] = df.loc[is_ref, "cost_seconds"].iloc[0] / df["cost_seconds"]
+        df["speedup"] = df.loc[same, "cost_seconds"].mean() / df["cost_seconds"]
+        if "matom_steps" in df:
+            df["work_speedup"] = df.loc[same, "matom_steps"].mean() / df["matom_steps"]
     return df
 
 
@@ -164,18 +181,66 @@ def with_cost(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def noise(df: pd.DataFrame) -> pd.Series:
-    """Per dev_<col>: the scatter of one packing, std / |mean| (ddof 1) of the reference
-    ensemble's values (the reference, other seeds, other ranks/threads); NaN with < 2 runs."""
+    """Per dev_<col> (and cost_seconds): the scatter of one packing, std / |mean| (ddof 1) over the
+    reference ensemble (the reference and other seeds); NaN with fewer than 2 runs."""
     same = df[df["role"].isin(ENSEMBLE) & (df["status"] == "done")]
     devs = same[[c for c in df if c.startswith("dev_")]].apply(pd.to_numeric, errors="coerce")
-    return devs.std(ddof=1)
+    out = devs.std(ddof=1)
+    for col in ("cost_seconds", "matom_steps"):
+        if col in same:
+            out[col] = same[col].std(ddof=1) / same[col].mean()
+    return out
+
+
+def pooled_scatter(df: pd.DataFrame) -> pd.Series:
+    """Per dev_<col>: the relative scatter of one packing pooled over every setting run with
+    several seeds (the reference ensemble and the replicated settings): sqrt(sum over settings of
+    the squared deviations from the setting's own mean, relative to it (absolute for ABSOLUTE) /
+    sum of (n - 1)). Falls back to ``noise`` where no setting has 2 runs."""
+    done = df[(df["status"] == "done") & (df["role"] != "cost")]
+    cols = [c for c in columns() if f"dev_{c}" in df]
+    r_ref = float(df.loc[df["variant"] == "reference", "radius"].iloc[0]) if "radius" in df else 1.0
+    squares, dof = pd.Series(0.0, index=[f"dev_{c}" for c in cols]), 0
+    for _, g in done.groupby("setting"):
+        if len(g) < 2:
+            continue
+        for c in cols:
+            v = scaled(g, c, r_ref)
+            rel = v - v.mean() if c.split("_", 1)[1] in ABSOLUTE else (v - v.mean()) / abs(v.mean())
+            squares[f"dev_{c}"] += float((rel**2).sum())
+        dof += len(g) - 1
+    base = noise(df)
+    out = np.sqrt(squares / dof) if dof else base[squares.index]
+    return pd.concat([out, base.drop(squares.index, errors="ignore")])
 
 
 def ensemble(df: pd.DataFrame) -> pd.DataFrame:
     """Mean, std and count of every physics column over the reference ensemble."""
     same = df[df["role"].isin(ENSEMBLE) & (df["status"] == "done")]
-    values = same[[c for c in columns() if c in df]].apply(pd.to_numeric, errors="coerce")
+    values = same[[c for c in [*columns(), "cost_seconds", "matom_steps"] if c in df]].apply(pd.to_numeric, errors="coerce")
     return pd.DataFrame({"mean": values.mean(), "std": values.std(ddof=1), "n": values.count()})
+
+
+def setting_means(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per setting (the reference's ensemble, each variant with its replicates): n runs,
+    mean and standard error (std / sqrt n; NaN for one run) of every dev_ column, mean cost and
+    work, and their speedups against the reference ensemble."""
+    done = df[df["status"] == "done"]
+    devs = [c for c in df if c.startswith("dev_")]
+    rows = []
+    for setting, g in done.groupby("setting", sort=False):
+        values = g[devs].apply(pd.to_numeric, errors="coerce")
+        row = {"setting": setting, "label": g["label"].iloc[0], "n": len(g),
+               "cost_seconds": g["cost_seconds"].mean(), "matom_steps": g["matom_steps"].mean()}
+        row |= values.mean().to_dict() | {f"sem_{c[4:]}": v for c, v in (values.std(ddof=1) / np.sqrt(len(g))).items()}
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    if out.empty:
+        return out
+    ref = out.loc[out["setting"] == "reference"].iloc[0]
+    out["speedup"] = ref["cost_seconds"] / out["cost_seconds"]
+    out["work_speedup"] = ref["matom_steps"] / out["matom_steps"]
+    return out
 
 
 def pareto_front(cost, error) -> np.ndarray:
@@ -192,8 +257,8 @@ def pareto_front(cost, error) -> np.ndarray:
 
 def write_all(variants, outdir: Path) -> Path:
     """accuracy.csv/.parquet (one row per variant), reference_ensemble.csv/.parquet (mean, std, n
-    of each quantity over the reference ensemble), pareto/*.png|pdf and accuracy.md under
-    ``outdir``; return the path of accuracy.csv."""
+    of each quantity over the reference ensemble), settings.csv/.parquet (setting_means),
+    pareto/*.png|pdf and accuracy.md under ``outdir``; return the path of accuracy.csv."""
     from .report import write_table  # noqa: PLC0415
     from .study_plots import pareto_plots, summary_markdown  # noqa: PLC0415
 
@@ -201,6 +266,9 @@ def write_all(variants, outdir: Path) -> Path:
     df = table(variants, outdir)
     write_table(df, outdir / "accuracy")
     write_table(ensemble(df).rename_axis("quantity").reset_index(), outdir / "reference_ensemble")
-    pareto_plots(df, noise(df), outdir / "pareto")
-    (outdir / "accuracy.md").write_text(summary_markdown(df, noise(df)))
+    settings = setting_means(df)
+    write_table(settings, outdir / "settings")
+    scatter = pooled_scatter(df)
+    pareto_plots(df, scatter, outdir / "pareto", settings)
+    (outdir / "accuracy.md").write_text(summary_markdown(df, scatter, settings))
     return outdir / "accuracy.csv"

@@ -25,7 +25,7 @@ def by_name(vs):
     return {v.name: v for v in vs}
 
 
-#: What each axis is allowed to change (the tests' own statement, not study.AXIS_PATHS).
+#: The scene paths each axis may change (replicates add the seed).
 EXPECTED = {"reference": set(), "ranks": set(), "threads": set(), "seed": {"seed"}, "timestep": {"timestep"},
             "stiffness": {"contact.kn", "timestep"}, "contact_law": {"contact.model"},
             "size": {"particles.count", "container.radius", "protocol.0.height", "protocol.0.thickness"},
@@ -37,9 +37,21 @@ def test_every_variant_changes_exactly_its_one_setting(variants):
     assert variants[0].name == "reference"
     assert {v.axis for v in variants} == set(EXPECTED)
     for v in variants:
-        assert study.changed_paths(ref, v.scene) == EXPECTED[v.axis], v.name
+        expected = EXPECTED[v.axis] | ({"seed"} if v.role == "replicate" else set())
+        assert study.changed_paths(ref, v.scene) == expected, v.name
     names = [v.name for v in variants]
     assert len(set(names)) == len(names)
+
+
+def test_replicates_repeat_a_setting_with_the_noise_seeds(variants):
+    vs = by_name(variants)
+    seeds = sorted(v.scene.seed for v in variants if v.role == "noise")
+    for setting in study.REPLICATED:
+        reps = [v for v in variants if v.setting == setting]
+        assert sorted(v.scene.seed for v in reps) == seeds
+        for v in reps:
+            assert study.changed_paths(vs[setting].scene, v.scene) == {"seed"}
+    assert {v.group for v in variants if v.role == "noise"} == {"reference"}
 
 
 def test_ranks_and_threads_run_the_reference_scene_only(variants):
@@ -60,7 +72,7 @@ def test_timestep_is_a_fraction_of_the_contact_time(variants):
 
 def test_kn_variants_scale_dt_with_the_contact_time_and_stay_stable(variants):
     ref = by_name(variants)["reference"].scene
-    kns = [v for v in variants if v.axis == "stiffness"]
+    kns = [v for v in variants if v.axis == "stiffness" and v.role == "setting"]
     assert sorted(v.scene.contact.kn for v in kns) == [2e3, 2e4]
     for v in kns:
         s = v.scene
@@ -152,7 +164,9 @@ def fabricate(outdir: Path) -> list[study.Variant]:
 def test_table_errors_noise_and_pareto_on_fabricated_runs(tmp_path):
     df = study_table.table(fabricate(tmp_path), tmp_path).set_index("variant")
     assert df.loc["reference", "cpu_seconds"] == pytest.approx(100.0)
-    assert df.loc["cheap", "speedup"] == pytest.approx(2.0)
+    assert df.loc["cheap", "speedup"] == pytest.approx(2.0)  # the ensemble (reference, seed) costs 100 s
+    assert df.loc["reference", "matom_steps"] == pytest.approx(200.0)  # 2 stages x 50 s x 2 M/s
+    assert df.loc["cheap", "work_speedup"] == pytest.approx(2.0)
     assert df.loc["reference", "relax_janssen_l"] == pytest.approx(4.0, rel=1e-3)
     assert df.loc["cheap", "err_relax_janssen_l"] == pytest.approx(0.10, abs=2e-3)
     assert df.loc["cheap", "err_relax_kappa"] == pytest.approx(1 / 1.1 - 1, abs=2e-3)
@@ -176,7 +190,7 @@ def test_measured_cpu_seconds_are_the_cost_where_known(tmp_path):
     (tmp_path / "cheap" / "study_cost.json").write_text(json.dumps({"cpu_seconds_measured": 20.0}))
     df = study_table.table(vs, tmp_path).set_index("variant")
     assert df.loc["cheap", "cost_seconds"] == 20.0 and df.loc["cheap", "cost_source"] == "getrusage"
-    assert df.loc["cheap", "speedup"] == pytest.approx(5.0)  # the reference: 100 s of loop time
+    assert df.loc["cheap", "speedup"] == pytest.approx(5.0)  # the ensemble: 100 s of loop time each
 
 
 def test_size_errors_compare_lengths_in_units_of_r():
@@ -209,3 +223,40 @@ def test_a_variant_that_never_ran_is_listed_as_missing(tmp_path):
     vs = fabricate(tmp_path) + [study.Variant("absent", "timestep", "absent", {})]
     df = study_table.table(vs, tmp_path).set_index("variant")
     assert df.loc["absent", "status"] == "missing" and math.isnan(df.loc["absent", "err_relax_kappa"])
+
+
+def test_setting_means_average_a_setting_over_its_seeds():
+    df = pd.DataFrame({
+        "variant": ["reference", "seed", "cheap", "cheap-seed", "mpi2"],
+        "role": ["reference", "noise", "setting", "replicate", "cost"],
+        "setting": ["reference", "reference", "cheap", "cheap", "mpi2"], "label": ["r", "s", "c", "c2", "m"],
+        "status": ["done"] * 5, "radius": [3.0] * 5, "cpu_seconds": [100.0, 100.0, 40.0, 60.0, 300.0],
+        "matom_steps": [200.0, 200.0, 50.0, 50.0, 200.0], "relax_kappa": [0.4, 0.6, 0.6, 0.7, 0.5]})
+    out = study_table.setting_means(study_table.relative_errors(df)).set_index("setting")
+    assert list(out.index) == ["reference", "cheap", "mpi2"]
+    assert out.loc["mpi2", "speedup"] == pytest.approx(1 / 3)
+    assert out.loc["cheap", "n"] == 2 and out.loc["cheap", "speedup"] == pytest.approx(2.0)
+    assert out.loc["cheap", "work_speedup"] == pytest.approx(4.0)
+    assert out.loc["cheap", "dev_relax_kappa"] == pytest.approx(0.3)  # mean 0.65 against 0.5
+    assert out.loc["cheap", "sem_relax_kappa"] == pytest.approx(np.std([0.2, 0.4], ddof=1) / math.sqrt(2))
+    assert out.loc["reference", "dev_relax_kappa"] == pytest.approx(0.0)
+
+
+def test_pooled_scatter_uses_every_replicated_setting():
+    df = pd.DataFrame({
+        "variant": ["reference", "seed", "cheap", "cheap-seed", "lone"],
+        "role": ["reference", "noise", "setting", "replicate", "setting"],
+        "setting": ["reference", "reference", "cheap", "cheap", "lone"], "label": list("abcde"),
+        "status": ["done"] * 5, "radius": [3.0] * 5, "cpu_seconds": [1.0] * 5, "matom_steps": [1.0] * 5,
+        "relax_kappa": [0.45, 0.55, 0.6, 0.8, 0.9]})
+    scatter = study_table.pooled_scatter(study_table.relative_errors(df))
+    # deviations from each setting's own mean, relative to it: +-0.05/0.5 and +-0.1/0.7; 'lone' has 1 run
+    assert scatter["dev_relax_kappa"] == pytest.approx(math.sqrt((2 * 0.1**2 + 2 * (0.1 / 0.7) ** 2) / 2))
+
+
+def test_measure_reads_the_runs_of_the_current_parameters(tmp_path):
+    fabricate(tmp_path)
+    write_run(tmp_path / "reference" / "packing-aaa-old", "packing", "settle", 8.0, 0.001, 50.0)  # listed first
+    row = study_table.measure(tmp_path / "reference", ("packing-x", "run-x"))
+    assert row["status"] == "done" and row["orig_janssen_l"] == pytest.approx(4.0, rel=1e-3)
+    assert study_table.measure(tmp_path / "reference", ("packing-new", "run-new"))["status"] == "missing"

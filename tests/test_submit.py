@@ -82,7 +82,7 @@ def test_campaign_through_a_real_slurm(slurm, campaign_file, tmp_path):
         atoms = (out / next(f for f in folders if manifests[f] is m) / "relax.atoms.dump").read_text().splitlines()
         assert sum(1 for line in atoms[9:] if line.split()[1] == "1") == 60
     table = granwall("status", out, env=slurm.env).stdout
-    assert "done" in table and "slurm job" in table
+    assert "done" in table and "slurm job" in table, table
 
 
 def test_resources_from_a_profile_with_command_line_overrides(campaign_file, tmp_path):
