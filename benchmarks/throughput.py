@@ -50,7 +50,10 @@ def rank_memory(folder: Path) -> float:
 
 def rows(folder: Path) -> list[dict]:
     """One row per stage of every run folder under (or at) ``folder``."""
-    folders = [folder] if (folder / "manifest.json").exists() else sorted(p.parent for p in folder.glob("*/manifest.json"))
+    if (folder / "manifest.json").exists():
+        folders = [folder]
+    else:
+        folders = sorted(p.parent for p in folder.glob("*/manifest.json"))
     out = []
     for f in folders:
         m = json.loads((f / "manifest.json").read_text())

@@ -55,6 +55,10 @@ class Base(Strict):
     packing_fraction: float = Field(
         0.30, gt=0.05, le=0.40, description="target volume fraction of the random frozen base"
     )
+    wall_gap: float = Field(
+        0.0, ge=0, description="clearance (d) between the base grains and the side wall; > 0 keeps a "
+        "downward-moving wall from wedging grains against frozen base grains (the floor is flat there)"
+    )
 
 
 class Contact(Strict):
@@ -280,6 +284,9 @@ def _check_geometry(scene: Scene) -> None:
     d, radius = scene.particles.diameter, scene.container.radius
     if radius < 1.5 * d:
         raise ValueError(f"container.radius = {radius} d: must be at least 1.5 particle diameters ({1.5 * d} d)")
+    if scene.base.wall_gap > radius - 1.5 * d:
+        raise ValueError(f"base.wall_gap = {scene.base.wall_gap} d leaves no room for the base in "
+                         f"container.radius = {radius} d; use at most {radius - 1.5 * d:g} d")
     if not _has_fill(scene):
         return
     fill = scene.fill

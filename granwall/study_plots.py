@@ -134,13 +134,15 @@ def settings_markdown(settings: pd.DataFrame) -> str:
     heads = ["setting", "runs", "CPU s (mean)", "speedup", "work speedup"] + [h for _, h in SUMMARY]
     lines = ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
     for _, r in rows.iterrows():
-        cells = [r["setting"], str(r["n"]), f"{r['cost_seconds']:.0f}", f"{r['speedup']:.2f}", f"{r['work_speedup']:.2f}"]
+        cells = [r["setting"], str(r["n"]), f"{r['cost_seconds']:.0f}", f"{r['speedup']:.2f}",
+                 f"{r['work_speedup']:.2f}"]
         for c, _ in SUMMARY:
             unit = " pp" if c.split("_", 2)[2] in ABSOLUTE else "%"
             cells.append(f"{100 * r[c]:+.1f} ± {100 * r['sem_' + c[4:]]:.1f}{unit}")
         lines.append("| " + " | ".join(cells) + " |")
     return ("\n## Settings run with several seeds\n\nMean deviation from the reference ensemble's mean "
-            "± standard error of that mean (the reference row: the ensemble itself, mean 0).\n\n" + "\n".join(lines) + "\n")
+            "± standard error of that mean (the reference row: the ensemble itself, mean 0).\n\n"
+            + "\n".join(lines) + "\n")
 
 
 def summary_markdown(df: pd.DataFrame, noise: pd.Series, settings: pd.DataFrame | None = None) -> str:
@@ -166,7 +168,8 @@ def summary_markdown(df: pd.DataFrame, noise: pd.Series, settings: pd.DataFrame 
         f"{100 * noise[c]:.1f}{' pp' if c.split('_', 2)[2] in ABSOLUTE else '%'}" for c, _ in SUMMARY]
     lines.append("| " + " | ".join(cells) + " |")
     intro = ("Deviations from the mean of the reference ensemble (the reference and the other seeds); "
-             "bold: beyond twice the scatter of one packing (rough: a few seeds per setting). CPU s: measured (getrusage) where known; "
+             "bold: beyond twice the scatter of one packing (rough: a few seeds per setting). "
+             "CPU s: measured (getrusage) where known; "
              "speedup: the ensemble's mean CPU s / CPU s; work: atom-steps, which other load on the machine "
              "does not change. Scatter: the spread of one packing, pooled over every setting run with "
              "several seeds (physics) or over the reference ensemble (CPU s, work).\n\n")

@@ -147,7 +147,8 @@ def relative_errors(df: pd.DataFrame, reference: str = "reference") -> pd.DataFr
     """Add, for every physics column, err_<col> = (x - x_ref) / |x_ref| against the reference
     variant and dev_<col> = (x - mean) / |mean| against the mean of the reference ensemble (the
     done runs with the reference's settings: roles ENSEMBLE); LENGTHS are scaled by R_ref / R
-    first; ABSOLUTE quantities get plain differences x - x_ref and x - mean. Add cost_seconds, cost_source and speedup = the ensemble's mean cost_seconds / cost_seconds
+    first; ABSOLUTE quantities get plain differences x - x_ref and x - mean. Add cost_seconds,
+    cost_source and speedup = the ensemble's mean cost_seconds / cost_seconds
     (one packing's cost scatters too: its quiescence stages end when they end)."""
     df = df.copy()
     is_ref = df["variant"] == reference
@@ -217,7 +218,8 @@ def pooled_scatter(df: pd.DataFrame) -> pd.Series:
 def ensemble(df: pd.DataFrame) -> pd.DataFrame:
     """Mean, std and count of every physics column over the reference ensemble."""
     same = df[df["role"].isin(ENSEMBLE) & (df["status"] == "done")]
-    values = same[[c for c in [*columns(), "cost_seconds", "matom_steps"] if c in df]].apply(pd.to_numeric, errors="coerce")
+    keep = [c for c in [*columns(), "cost_seconds", "matom_steps"] if c in df]
+    values = same[keep].apply(pd.to_numeric, errors="coerce")
     return pd.DataFrame({"mean": values.mean(), "std": values.std(ddof=1), "n": values.count()})
 
 
