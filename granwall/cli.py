@@ -15,12 +15,17 @@ from .runner import RunError
 console = Console(stderr=True)
 
 
+def _fail(exc: Exception, code: int = 2):
+    """Print a granwall error and exit with ``code`` (2: bad input, 1: a run failed)."""
+    console.print(f"[bold red]error:[/] {exc}", highlight=False)
+    sys.exit(code)
+
+
 def _load(path: str):
     try:
         return load(path)
     except CampaignError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False)
-        sys.exit(2)
+        _fail(exc)
 
 
 def _outdir(campaign, output: str | None) -> Path:
@@ -66,8 +71,7 @@ def render(campaign, output):
         with locked(outdir):
             pairs = prepare_all(camp, outdir)
     except CampaignError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False)
-        sys.exit(2)
+        _fail(exc)
     for packing, motion in pairs:
         console.print(f"  {packing / 'packing.in'}" + (f"\n  {motion / 'motion.in'}" if motion else ""))
 
@@ -100,8 +104,7 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume):
             outcome = run_campaign(camp, outdir, jobs=jobs, mpi=mpi, omp=omp, on_progress=bar.update,
                                    resume=resume)
     except CampaignError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False)
-        sys.exit(2)
+        _fail(exc)
     console.print(f"{outdir}: {len(outcome.done)} done, {len(outcome.skipped)} already done, "
                   f"{len(outcome.failed)} failed", highlight=False)
     for name, reason in outcome.failed.items():
@@ -123,8 +126,7 @@ def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
     try:
         manifest = start(Path(folder), mpi, omp, None, resume, launcher=launcher, lmp=lmp_exe)
     except RunError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False)
-        sys.exit(1)
+        _fail(exc, 1)
     console.print(f"{folder}: {manifest['status']} in {manifest['wall_seconds']} s", highlight=False)
 
 
@@ -191,8 +193,7 @@ def submit(campaign, output, scheduler, dry_run, profile, **given):
     try:
         submit_campaign(camp, _outdir(camp, output), scheduler, dry_run, console=console, **resources)
     except (CampaignError, RuntimeError, ValueError) as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False)
-        sys.exit(2)
+        _fail(exc)
 
 
 @main.group()
@@ -213,6 +214,5 @@ def study_accuracy(campaign, output, jobs):
     try:
         table = accuracy(Path(campaign), Path(output), jobs=jobs)
     except CampaignError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False)
-        sys.exit(2)
+        _fail(exc)
     click.echo(f"study table: {table}")
