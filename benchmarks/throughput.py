@@ -49,16 +49,16 @@ def rank_memory(folder: Path) -> float:
 
 
 def rows(folder: Path) -> list[dict]:
-    """One row per stage of every run folder under (or at) ``folder``."""
+    """One row per stage of every run folder at or under ``folder``."""
     if (folder / "manifest.json").exists():
         folders = [folder]
-    else:
-        folders = sorted(p.parent for p in folder.glob("*/manifest.json"))
+    else:  # run folders at any depth (a study's variant folders), not set-aside earlier tries
+        folders = sorted(p.parent for p in folder.rglob("manifest.json") if "previous-" not in str(p))
     out = []
     for f in folders:
         m = json.loads((f / "manifest.json").read_text())
         for s in m.get("stages") or []:
-            out.append({"run": f"{folder.name}/{f.name}" if f != folder else f.name, "stage": s["label"],
+            out.append({"run": f"{folder.name}/{f.relative_to(folder)}" if f != folder else f.name, "stage": s["label"],
                         "ranks": m.get("mpi_ranks"), "threads": m.get("omp_threads"), "atoms": m.get("particles"),
                         "loop_s": s.get("loop_seconds"), "matom_steps_per_s": s.get("matom_steps_per_s"),
                         "rank_memory_mb": rank_memory(f)})
