@@ -99,3 +99,11 @@ def test_yaml_syntax_error_is_reported(tmp_path: Path):
     bad.write_text("name: x\nparticles: {count: 3\n")
     with pytest.raises(CampaignError, match="not valid YAML"):
         campaign.load(bad)
+
+
+def test_readme_example_and_shipped_campaigns_are_valid():
+    root = Path(__file__).parent.parent
+    block = (root / "README.md").read_text().split("```yaml")[1].split("```")[0]
+    assert len(campaign.from_dict(yaml.safe_load(block)).runs) == 3
+    for path in sorted((root / "campaigns").glob("*.yaml")):
+        assert campaign.load(path).runs, path
