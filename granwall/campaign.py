@@ -7,7 +7,6 @@ specification share one packing run, as in the paper (one poured packing, many w
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import itertools
 import json

@@ -9,7 +9,7 @@ time in tau = sqrt(d/g), every velocity in d/tau, every energy in mgd.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 

@@ -11,7 +11,6 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granwall.progress import status_table  # noqa: F401 - the status command's table
 
 CAMPAIGN = {
     "name": "tiny",
