@@ -29,7 +29,7 @@ MEMORY = re.compile(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S
 
 def campaign(count: int, radius: float):
     """A pour of ``count`` spheres into R = ``radius`` d and a fixed 8 tau settle of the dense pile."""
-    from granwall.campaign import from_dict
+    from granwall.model.campaign import from_dict
 
     height = 10.0 + 1.3 * count * (3.1416 / 6) / (0.6 * 3.1416 * (radius - 0.5) ** 2)
     return from_dict({
@@ -97,7 +97,7 @@ def main(argv=None) -> int:
     read.add_argument("folders", nargs="+")
     args = p.parse_args(argv)
     if args.cmd == "run":
-        from granwall.pipeline import run_campaign
+        from granwall.execute.pipeline import run_campaign
 
         camp, folders = campaign(args.count, args.radius), []
         for n in args.ranks:

@@ -8,9 +8,9 @@ from pathlib import Path
 import click
 from rich.console import Console
 
-from . import __version__
-from .campaign import CampaignError, load
-from .runner import RunError
+from granwall import __version__
+from granwall.model.campaign import CampaignError, load
+from granwall.execute.runner import RunError
 
 console = Console(stderr=True)
 
@@ -47,7 +47,7 @@ def main():
 @click.argument("campaign", type=click.Path(dir_okay=False))
 def check(campaign):
     """Validate CAMPAIGN and print its runs, contact time scales and estimated cost."""
-    from .plan import describe
+    from granwall.model.plan import describe
 
     click.echo(describe(_load(campaign)))
 
@@ -61,8 +61,8 @@ def render(campaign, output):
     Each deck runs by hand with `lmp -in packing.in` (then `lmp -in motion.in` in the
     motion folder).
     """
-    from .pipeline import locked, prepare_all
-    from .plan import describe
+    from granwall.execute.pipeline import locked, prepare_all
+    from granwall.model.plan import describe
 
     camp = _load(campaign)
     outdir = _outdir(camp, output)
@@ -90,9 +90,9 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume):
     The fill and settle stages run once per distinct packing; every wall-motion run starts
     from that packing's restart file. Progress shows stage, step, simulated time and ETA.
     """
-    from .pipeline import run_campaign
-    from .plan import describe
-    from .progress import RunProgress
+    from granwall.execute.pipeline import run_campaign
+    from granwall.model.plan import describe
+    from granwall.execute.progress import RunProgress
 
     camp = _load(campaign)
     click.echo(describe(camp))
@@ -121,7 +121,7 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume):
 @click.option("--resume", is_flag=True, help="continue from the folder's last checkpoint if it has one")
 def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
     """Run one prepared run FOLDER (what batch jobs call, with --resume)."""
-    from .pipeline import start
+    from granwall.execute.pipeline import start
 
     try:
         manifest = start(Path(folder), mpi, omp, None, resume, launcher=launcher, lmp=lmp_exe)
@@ -134,7 +134,7 @@ def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
 @click.argument("outdir", type=click.Path(file_okay=False, exists=True))
 def status(outdir):
     """Table of the runs under OUTDIR: stage, progress, state, elapsed time."""
-    from .progress import status_table
+    from granwall.execute.progress import status_table
 
     out = Console()
     if not out.is_terminal:
@@ -147,7 +147,7 @@ def status(outdir):
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="analysis folder [OUTDIR/analysis]")
 def analyze(outdir, output):
     """Read every run under OUTDIR into tables, the paper's figures and a report page."""
-    from .report import analyze as run_analysis
+    from granwall.analysis.report import analyze as run_analysis
 
     folder = run_analysis(Path(outdir), Path(output) if output else None)
     click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md)")
@@ -186,7 +186,7 @@ def _profile(path: str | None) -> dict:
 @click.option("--lmp", "lmp_exe", default=None, help="a cluster's own LAMMPS executable [the wheel's lmp]")
 def submit(campaign, output, scheduler, dry_run, profile, **given):
     """Submit CAMPAIGN to a batch queue: the packing job first, motion jobs after it."""
-    from .batch import submit_campaign
+    from granwall.execute.batch import submit_campaign
 
     camp = _load(campaign)
     resources = _profile(profile) | {k: v for k, v in given.items() if v is not None}
@@ -209,7 +209,7 @@ def study():
 def study_accuracy(campaign, output, jobs):
     """Vary dt, kn, size, quiescence threshold, contact law, ranks and threads one at a time
     against CAMPAIGN's settings; tabulate CPU cost against the error of the paper's observables."""
-    from .study import accuracy
+    from granwall.study.accuracy import accuracy
 
     try:
         table = accuracy(Path(campaign), Path(output), jobs=jobs)

@@ -1,9 +1,9 @@
 """Tiny LAMMPS systems for tests/test_contact_physics.py: one or two spheres, one wall.
 
-Each builder drives a fresh ``granwall.engine.new_instance`` through Python commands, with the
+Each builder drives a fresh ``granwall.execute.engine.new_instance`` through Python commands, with the
 system settings of ``templates/fragments/system.j2`` (lj units, atom_style sphere, newton off,
 comm_modify vel yes), the timestep 1e-4 tau of the paper, and the contact styles exactly as
-``granwall.styles`` renders them. The side wall is written as ``templates/fragments/side_wall.j2``
+``granwall.deck.styles`` renders them. The side wall is written as ``templates/fragments/side_wall.j2``
 and ``stage_move_wall.j2`` write it (fix ID ``side_wall``, the ``wall_*`` variables of the region
 backend). Results come back as plain numpy arrays; nothing here asserts.
 
@@ -24,8 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from granwall import engine, styles
-from granwall.schema import GRAIN_DENSITY, Contact
+from granwall.execute import engine
+
+from granwall.deck import styles
+from granwall.model.schema import GRAIN_DENSITY, Contact
 
 TIMESTEP = 1e-4  # tau, the paper's dt
 DIAMETER = 1.0  # d; with GRAIN_DENSITY = 6/pi the mass is 1 m

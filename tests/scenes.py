@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from granwall import campaign, pipeline
+from granwall.model import campaign
+
+from granwall.execute import pipeline
 
 
 def small_campaign(name: str = "small", count: int = 200, radius: float = 3.0, sweep: dict | None = None,

@@ -1,4 +1,4 @@
-"""granwall.report.analyze and the observables on real LAMMPS output.
+"""granwall.analysis.report.analyze and the observables on real LAMMPS output.
 
 A session fixture renders and runs a small scene once (300 spheres, R = 3 d: a packing deck,
 ~25 s of one core, then a motion deck moving the wall at 0.1 d/tau for 5 tau and relaxing,
@@ -16,13 +16,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granwall import engine
-from granwall import observables as obs
-from granwall.readers import load_run, read_atoms, read_pairs, read_profile
-from granwall.render import render_deck
-from granwall.report import analyze
-from granwall.report_tables import TABLES
-from granwall.schema import Scene
+from granwall.execute import engine
+from granwall.analysis import observables as obs
+from granwall.analysis.readers import load_run, read_atoms, read_pairs, read_profile
+from granwall.deck.render import render_deck
+from granwall.analysis.report import analyze
+from granwall.analysis.report_tables import TABLES
+from granwall.model.schema import Scene
 
 SCENE = {
     "particles": {"count": 300}, "container": {"radius": 3.0},

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granwall import campaign
-from granwall.campaign import CampaignError
+from granwall.model import campaign
+from granwall.model.campaign import CampaignError
 
 GOOD = {"name": "ok", "particles": {"count": 500}, "container": {"radius": 4.0},
         "protocol": [{"stage": "fill", "height": 60.0}, {"stage": "settle"},

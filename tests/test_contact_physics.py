@@ -1,7 +1,7 @@
 """Contact physics of exactly what granwall renders, measured on tiny LAMMPS systems.
 
-Every case drives LAMMPS (through ``granwall.engine.new_instance``) with the pair style and
-wall model strings of ``granwall.styles`` for the paper's ``Contact()`` defaults (Hookean,
+Every case drives LAMMPS (through ``granwall.execute.engine.new_instance``) with the pair style and
+wall model strings of ``granwall.deck.styles`` for the paper's ``Contact()`` defaults (Hookean,
 kn = 2e5 mg/d, kt = 2/7 kn, gamma_n = 50 /tau, gamma_t = 0, mu = mu_wall = 0.5; dt = 1e-4 tau).
 The systems themselves are built in ``tests/lammps_cases.py``.
 
@@ -27,7 +27,7 @@ What the tests prove:
    to 0.005, and the contact lasts t_c = pi / sqrt(2 kn/m - gamma_n^2/4) to 2 %, both as a count
    of steps with overlap and from the interpolated overlap zero crossings. A sphere bouncing on
    the wall/gran plane obeys the same law with m_eff = m (e = 0.839). So LAMMPS' damping is
-   m_eff * gamma_n * v_n, as ``granwall.physics`` assumes when it prints contact times, restitution
+   m_eff * gamma_n * v_n, as ``granwall.model.physics`` assumes when it prints contact times, restitution
    and the stable time step into every deck.
 5. Frictionless contacts (``test_frictionless_pair_has_no_tangential_force``): with mu = 0,
    ``styles.pair_style`` gives plain ``gran/hooke``, and two spheres sliding past each other carry
@@ -43,8 +43,12 @@ import math
 import numpy as np
 import pytest
 
-from granwall import engine, physics, styles
-from granwall.schema import Contact
+from granwall.execute import engine
+
+from granwall.model import physics
+
+from granwall.deck import styles
+from granwall.model.schema import Contact
 
 import lammps_cases as cases
 
@@ -104,7 +108,7 @@ def test_classic_hooke_history_wall_does_not_hold_mu_wall(tmp_path, backend):
         f"the classic 'wall/gran {cases.CLASSIC_WALL}' ({backend}) now holds |Ft|/Fn = mu_wall "
         f"within {deviation.max():.2%} after {TRANSIENT} tau: LAMMPS changed (installed version "
         f"{engine.import_lammps().__version__}, granwall pins {engine.PINNED_LAMMPS}). Its "
-        "wall friction was wrong on 22 Jul 2025, the reason granwall.styles.wall_model renders "
+        "wall friction was wrong on 22 Jul 2025, the reason granwall.deck.styles.wall_model renders "
         "the 'granular' wall model; revisit that choice and this canary."
     )
 

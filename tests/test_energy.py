@@ -8,8 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from granwall import engine, physics, styles
-from granwall.schema import GRAIN_DENSITY, Contact
+from granwall.execute import engine
+
+from granwall.model import physics
+
+from granwall.deck import styles
+from granwall.model.schema import GRAIN_DENSITY, Contact
 
 
 def report(name: str, **numbers) -> None:

@@ -1,4 +1,4 @@
-"""Janssen / Vanel-Clement profile fits (granwall.fits) on synthetic sigma_zz(z) profiles."""
+"""Janssen / Vanel-Clement profile fits (granwall.analysis.fits) on synthetic sigma_zz(z) profiles."""
 
 import json
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from granwall.fits import (
+from granwall.analysis.fits import (
     ProfileFit,
     bulk_weight_density,
     fit_both,

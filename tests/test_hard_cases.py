@@ -6,7 +6,7 @@ when it does:
 
 * no grain is lost (the thermo count and the dumps keep every mobile grain) and nothing is NaN;
 * the largest overlap stays below a bound from the contact law: 1.5 x the deepest undamped
-  impact overlap at the pour's free-fall speed (granwall.physics via Scene.contact_times, the
+  impact overlap at the pour's free-fall speed (granwall.model.physics via Scene.contact_times, the
   wall/base entry with m_eff = m; a head-on pair collision at (1 + e) v overlaps 1.33 x as much
   for Hooke, 1.30 x for Hertz, so 1.5 covers it) while grains fall, and the whole pile's weight
   N m g on a single spring (no contact of a poured, settled pile carries more) once it rests.
@@ -32,12 +32,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granwall import campaign, engine, physics, pipeline, render, styles
-from granwall.readers import read_log
-from granwall.runner import read_json
+from granwall.model import campaign
+
+from granwall.execute import engine
+
+from granwall.model import physics
+
+from granwall.execute import pipeline
+
+from granwall.deck import render
+
+from granwall.deck import styles
+from granwall.analysis.readers import read_log
+from granwall.execute.runner import read_json
 from pydantic import ValidationError
 
-from granwall.schema import Contact, Scene
+from granwall.model.schema import Contact, Scene
 
 OBSERVE = {"thermo_every": 0.5, "profiles": {"slab": 1.0, "every": 1.0}, "checkpoint_every": 5.0}
 THRESHOLD = 1e-8  # mgd, the paper's quiescence criterion
@@ -312,7 +322,7 @@ def test_other_contact_laws_pour_and_settle(tmp_path, case):
 
 
 def plan_warnings(scene: Scene) -> list[str]:
-    from granwall import plan
+    from granwall.model import plan
 
     return plan.warnings(scene)
 

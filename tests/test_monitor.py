@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from granwall.monitor import LogFollower, parse_log, progress
+from granwall.execute.monitor import LogFollower, parse_log, progress
 
 LOG = """\
 GRANWALL-STAGE begin fill step 0 kind fill max_steps 500000 target 1000

@@ -1,4 +1,4 @@
-"""Observables and readers (granwall.observables, granwall.readers) on hand-made data with known answers.
+"""Observables and readers (granwall.analysis.observables, granwall.analysis.readers) on hand-made data with known answers.
 
 Units: d = m = g = 1; lengths d, forces mg, stresses mg/d^2.
 """
@@ -9,9 +9,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granwall import fits
-from granwall import observables as obs
-from granwall.readers import Snapshot, read_atoms, read_log, read_pairs, read_profile, read_snapshot, thermo_at
+from granwall.analysis import fits
+from granwall.analysis import observables as obs
+from granwall.analysis.readers import Snapshot, read_atoms, read_log, read_pairs, read_profile, read_snapshot, thermo_at
 
 R = 3.0
 SETUP = obs.Setup(radius=R, slab=1.0, base_top=2.0, grain_mass=1.0, n_mobile=100)

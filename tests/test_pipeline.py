@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granwall import pipeline
-from granwall.campaign import CampaignError
+from granwall.execute import pipeline
+from granwall.model.campaign import CampaignError
 from scenes import run_small, small_campaign
 
 MOVE = {"wall_velocity": 0.1, "distance": 0.3}

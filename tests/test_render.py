@@ -6,8 +6,10 @@ import re
 
 import pytest
 
-from granwall import campaign, render
-from granwall.campaign import CampaignError
+from granwall.model import campaign
+
+from granwall.deck import render
+from granwall.model.campaign import CampaignError
 
 
 def scene(**fields):

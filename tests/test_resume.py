@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 import yaml
 
-from granwall import pipeline
+from granwall.execute import pipeline
 from scenes import small_campaign
 
 MOVE = {"wall_velocity": 0.1, "distance": 1.0}

@@ -1,4 +1,4 @@
-"""Tests for granwall.scheduler: script templates, quoting, local runs, fakes and a real Slurm."""
+"""Tests for granwall.execute.scheduler: script templates, quoting, local runs, fakes and a real Slurm."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from granwall import scheduler as sch
-from granwall.scheduler import Job, Resources, job_state, render_script, submit
+from granwall.execute import scheduler as sch
+from granwall.execute.scheduler import Job, Resources, job_state, render_script, submit
 
 sys.path.insert(0, str(Path(__file__).parent))
 from slurm_cluster import slurm  # noqa: E402,F401  (also registered by conftest's pytest_plugins)

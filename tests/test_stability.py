@@ -1,8 +1,8 @@
 """Stability limits computed from the contact law, not guessed: pure numbers, no LAMMPS.
 
-granwall.physics gives each kind of contact its contact time, restitution and stable time
-step; granwall.schema refuses a timestep above the stable limit of the stiffest contact the
-scene will have, and granwall.plan warns when a contact gets fewer than 20 steps. The
+granwall.model.physics gives each kind of contact its contact time, restitution and stable time
+step; granwall.model.schema refuses a timestep above the stable limit of the stiffest contact the
+scene will have, and granwall.model.plan warns when a contact gets fewer than 20 steps. The
 measurements behind the margin (STABILITY_MARGIN = 0.35 of the single-contact velocity-Verlet
 limit) are in granwall/physics.py; tests/test_hard_cases.py runs LAMMPS at 0.95 of the limit.
 """
@@ -14,8 +14,12 @@ import math
 import pytest
 from pydantic import ValidationError
 
-from granwall import physics, plan, render
-from granwall.schema import Contact, Container, Fill, Relax, Scene, Settle
+from granwall.model import physics
+
+from granwall.model import plan
+
+from granwall.deck import render
+from granwall.model.schema import Contact, Container, Fill, Relax, Scene, Settle
 
 PAPER = Contact()  # kn = 2e5 mg/d, kt = 2/7 kn, gamma_n = 50 /tau, gamma_t = 0, mu = mu_wall = 0.5
 

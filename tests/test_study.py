@@ -10,8 +10,12 @@ import pandas as pd
 import pytest
 import yaml
 
-from granwall import physics, study, study_table
-from granwall.campaign import CampaignError, from_dict
+from granwall.model import physics
+
+from granwall.study import accuracy as study
+
+from granwall.study import table as study_table
+from granwall.model.campaign import CampaignError, from_dict
 
 BASE = Path(__file__).resolve().parents[1] / "campaigns" / "accuracy.yaml"
 
@@ -210,7 +214,7 @@ def test_pareto_front_ignores_nan_and_keeps_ties():
 
 def test_write_all_makes_table_plots_and_summary(tmp_path, monkeypatch):
     monkeypatch.setattr(study_table, "QUANTITIES", ["kappa", "sat_stress"])  # fewer figures: faster
-    csv = study_table.write_all(fabricate(tmp_path), tmp_path)
+    csv = study.write_all(fabricate(tmp_path), tmp_path)
     assert csv == tmp_path / "accuracy.csv" and (tmp_path / "accuracy.parquet").exists()
     assert len(pd.read_parquet(tmp_path / "accuracy.parquet")) == 3
     assert (tmp_path / "pareto" / "relax_kappa.png").exists() and (tmp_path / "pareto" / "relax_kappa.pdf").exists()

@@ -16,11 +16,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from . import render
-from .campaign import Campaign, CampaignError, Run
-from .resume import resume_point
-from .runner import RunError, execute, read_json, write_json
-from .schema import Scene
+from granwall.deck import render
+from granwall.model.campaign import Campaign, CampaignError, Run
+from granwall.execute.resume import resume_point
+from granwall.execute.runner import RunError, execute, read_json, write_json
+from granwall.model.schema import Scene
 
 
 @dataclass
@@ -68,7 +68,7 @@ def prepare(outdir: Path, run: Run, kind: str) -> Path:
 
 def check_engine(campaign: Campaign) -> None:
     """Refuse a scene the installed LAMMPS cannot run as asked (before anything is written)."""
-    from . import engine
+    from granwall.execute import engine
 
     if any(r.scene.container.backend == "zcylinder" for r in campaign.runs) and not engine.info()["has_zcylinder"]:
         raise CampaignError(f"container.wall_backend = 'zcylinder': LAMMPS {engine.info()['version']} has no "

@@ -6,7 +6,24 @@ import os
 import re
 import subprocess
 
-from .scheduler import _LOCAL_STATES, _check_job_id, _check_scheduler
+#: Batch systems granwall submits to ("local" runs jobs one after the other with bash).
+SCHEDULERS = ("slurm", "pbs", "lsf", "local")
+_JOB_ID_RE = re.compile(r"[A-Za-z0-9_.\[\]@:<>-]+")
+#: States of the jobs granwall's local runner ran in this process.
+LOCAL_STATES: dict[str, str] = {}
+
+
+def check_job_id(job_id: str) -> str:
+    """Validate a scheduler job id (or dry-run placeholder) before it is used."""
+    if not isinstance(job_id, str) or not _JOB_ID_RE.fullmatch(job_id) or job_id.startswith("-"):
+        raise ValueError(f"invalid job id {job_id!r}")
+    return job_id
+
+
+def check_scheduler(scheduler: str) -> str:
+    if scheduler not in SCHEDULERS:
+        raise ValueError(f"unknown scheduler {scheduler!r}: choose one of {', '.join(SCHEDULERS)}")
+    return scheduler
 
 _SLURM_STATES = {
     "pending": {"PENDING", "REQUEUED", "REQUEUE_HOLD", "REQUEUE_FED", "RESV_DEL_HOLD", "CONFIGURING"},
@@ -86,10 +103,10 @@ def job_state(job_id: str, scheduler: str, env: dict[str, str] | None = None) ->
     Slurm is queried thoroughly; PBS and LSF best-effort; ``"local"`` ids are
     known only to the process that ran :func:`submit`.
     """
-    _check_scheduler(scheduler)
-    _check_job_id(job_id)
+    check_scheduler(scheduler)
+    check_job_id(job_id)
     if scheduler == "local":
-        return _LOCAL_STATES.get(job_id, "unknown")
+        return LOCAL_STATES.get(job_id, "unknown")
     full_env = {**os.environ, **(env or {})}
     query = {"slurm": _slurm_job_state, "pbs": _pbs_job_state, "lsf": _lsf_job_state}[scheduler]
     return query(job_id, full_env)

@@ -16,7 +16,7 @@ import os
 import shutil
 from pathlib import Path
 
-from .readers import ANALYSIS, discover_runs
+from granwall.analysis.readers import ANALYSIS, discover_runs
 
 #: Modules whose source enters the fingerprint (a code change re-analyses).
 CODE = ["readers.py", "observables.py", "fits.py", "figures.py", "report.py", "report_tables.py",
@@ -38,8 +38,8 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False) -> Path:
     staging = out / f".staging-{os.getpid()}"
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()
-    from .report_pages import write_pages  # noqa: PLC0415 - heavy imports only when there is work
-    from .report_tables import collect  # noqa: PLC0415
+    from granwall.analysis.report_pages import write_pages  # noqa: PLC0415 - heavy imports only when there is work
+    from granwall.analysis.report_tables import collect  # noqa: PLC0415
 
     try:
         c = collect(runs)
@@ -82,7 +82,7 @@ def _safe(name: str) -> str:
 def draw(c, folder: Path) -> list[Path]:
     """Every figure of report_tables.Collector ``c``: per run (Figs. 1, 2, 8, 10, force balance),
     then across runs (Figs. 4, 6 and the series)."""
-    from . import figures  # noqa: PLC0415 - matplotlib only when drawing
+    from granwall.analysis import figures  # noqa: PLC0415 - matplotlib only when drawing
 
     out = []
     runs = {r["run"]: r for r in c.rows["runs"]}
@@ -109,7 +109,7 @@ def draw(c, folder: Path) -> list[Path]:
 def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: str) -> list[Path]:
     import pandas as pd  # noqa: PLC0415
 
-    from . import figures  # noqa: PLC0415
+    from granwall.analysis import figures  # noqa: PLC0415
 
     rows = pd.DataFrame([r for r in c.rows["profiles"] if r["run"] == name])
     if rows.empty:
@@ -130,7 +130,7 @@ def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: st
 
 
 def _summary_figures(c, folder: Path) -> list[Path]:
-    from . import figures  # noqa: PLC0415
+    from granwall.analysis import figures  # noqa: PLC0415
 
     out, runs = [], {r["run"]: r for r in c.rows["runs"]}
     curves = []

@@ -18,8 +18,7 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from .render import split_protocol
-from .schema import Scene
+from granwall.model.schema import Scene, split_protocol
 
 
 class CampaignError(ValueError):
@@ -119,7 +118,7 @@ def format_errors(err: ValidationError, source: str, prefix: str = "") -> str:
 
 def _allowed_keys(model: type[BaseModel], loc: list) -> list[str]:
     """Field names of the model that ``loc`` points into (protocol stages by their kind)."""
-    from . import schema
+    from granwall.model import schema
 
     stages = {"fill": schema.Fill, "settle": schema.Settle, "move_wall": schema.MoveWall, "relax": schema.Relax}
     for key in loc:

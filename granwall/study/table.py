@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import observables as obs
-from .readers import discover_runs, load_run, read_atoms, read_pairs, read_profile
+from granwall.analysis import observables as obs
+from granwall.analysis.readers import discover_runs, load_run, read_atoms, read_pairs, read_profile
 
 #: Physics quantities per state; LENGTHS scale with R (Janssen: l, sigma_sat, H ~ R), so the
 #: size variant's values are compared after multiplying by R_ref / R.
@@ -255,22 +255,3 @@ def pareto_front(cost, error) -> np.ndarray:
         better = ok & (cost <= cost[i]) & (error <= error[i]) & ((cost < cost[i]) | (error < error[i]))
         front[i] = not better.any()
     return front
-
-
-def write_all(variants, outdir: Path) -> Path:
-    """accuracy.csv/.parquet (one row per variant), reference_ensemble.csv/.parquet (mean, std, n
-    of each quantity over the reference ensemble), settings.csv/.parquet (setting_means),
-    pareto/*.png|pdf and accuracy.md under ``outdir``; return the path of accuracy.csv."""
-    from .report import write_table  # noqa: PLC0415
-    from .study_plots import pareto_plots, summary_markdown  # noqa: PLC0415
-
-    outdir = Path(outdir)
-    df = table(variants, outdir)
-    write_table(df, outdir / "accuracy")
-    write_table(ensemble(df).rename_axis("quantity").reset_index(), outdir / "reference_ensemble")
-    settings = setting_means(df)
-    write_table(settings, outdir / "settings")
-    scatter = pooled_scatter(df)
-    pareto_plots(df, scatter, outdir / "pareto", settings)
-    (outdir / "accuracy.md").write_text(summary_markdown(df, scatter, settings))
-    return outdir / "accuracy.csv"

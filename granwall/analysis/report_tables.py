@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import observables as obs
-from .readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
+from granwall.analysis import observables as obs
+from granwall.analysis.readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
 
 TABLES = ["runs", "profiles", "force_balance", "heights", "fits", "zeta_hist", "zeta_summary",
           "dz_stats", "dz_hist", "dz_map"]

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import engine
-from .monitor import StageRecord, parse_log
+from granwall.execute import engine
+from granwall.execute.monitor import StageRecord, parse_log
 
 CHECKPOINTS = ("checkpoint.a.restart", "checkpoint.b.restart")
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from . import scheduler as sched
-from .campaign import Campaign
-from .pipeline import locked, prepare_all, status_of
-from .runner import write_json
+from granwall.execute import scheduler as sched
+from granwall.model.campaign import Campaign
+from granwall.execute.pipeline import locked, prepare_all, status_of
+from granwall.execute.runner import write_json
 
 
 def exec_command(folder: Path, tasks: int, cpus: int, launcher: str | None, lmp: str | None) -> list[str]:

@@ -9,8 +9,8 @@ from pathlib import Path
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from .monitor import LogState, parse_log, progress
-from .runner import read_json
+from granwall.execute.monitor import LogState, parse_log, progress
+from granwall.execute.runner import read_json
 
 
 class RunProgress:
@@ -45,7 +45,7 @@ class RunProgress:
 
 def job_state(job: dict) -> str:
     """The batch system's word on a queued job ('pending', 'running', 'failed', ...)."""
-    from .scheduler import job_state as query
+    from granwall.execute.scheduler import job_state as query
 
     try:
         return query(job["job_id"], job["scheduler"])

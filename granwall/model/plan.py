@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import math
 
-from . import physics
-from .campaign import Campaign
-from .render import split_protocol
-from .schema import Fill, MoveWall, Quiesce, Scene
+from granwall.model import physics
+from granwall.model.campaign import Campaign
+from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
 
 #: Measured throughput (atom-steps per second per core), benchmarks/README.md.
 ATOM_STEPS_PER_SECOND = 4.0e6

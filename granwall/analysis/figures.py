@@ -16,7 +16,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-from . import fits  # noqa: E402
+from granwall.analysis import fits  # noqa: E402
 
 SIGMA_LABEL = r"$\sigma_{zz}$ ($mg/d^2$)"
 Z_LABEL = r"$z$ ($d$)"

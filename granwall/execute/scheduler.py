@@ -30,6 +30,12 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from granwall.execute.jobstate import LOCAL_STATES as _LOCAL_STATES
+from granwall.execute.jobstate import SCHEDULERS
+from granwall.execute.jobstate import check_job_id as _check_job_id
+from granwall.execute.jobstate import check_scheduler as _check_scheduler
+from granwall.execute.jobstate import job_state  # noqa: F401 - part of this module's API
+
 __all__ = [
     "SCHEDULERS",
     "STATES",
@@ -45,7 +51,6 @@ __all__ = [
     "job_state",
 ]
 
-SCHEDULERS = ("slurm", "pbs", "lsf", "local")
 STATES = ("pending", "running", "done", "failed", "unknown")
 
 _NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,127}")
@@ -53,13 +58,11 @@ _ENV_KEY_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _WALLTIME_RE = re.compile(r"(?:(\d+)-)?(\d+):(\d\d):(\d\d)")
 _MEMORY_RE = re.compile(r"(\d+)([KMGT]?)B?", re.IGNORECASE)
 _DIRECTIVE_VALUE_RE = re.compile(r"[A-Za-z0-9_.:+@=,/-]+")
-_JOB_ID_RE = re.compile(r"[A-Za-z0-9_.\[\]@:<>-]+")
 # Paths that may appear verbatim in a directive line: no blanks, quotes, '#',
 # '$', '%' (a Slurm filename pattern) or backslashes.
 _DIRECTIVE_PATH_RE = re.compile(r"[A-Za-z0-9_./+,:=@~-]+")
 
 _LOCAL_IDS = itertools.count(1)
-_LOCAL_STATES: dict[str, str] = {}
 
 
 # --------------------------------------------------------------------------
@@ -115,19 +118,6 @@ def _check_directive_value(what: str, value: str | None) -> None:
     """Reject values that could break out of a directive line."""
     if value is not None and not (isinstance(value, str) and _DIRECTIVE_VALUE_RE.fullmatch(value)):
         raise ValueError(f"invalid {what} {value!r}: allowed characters are [A-Za-z0-9_.:+@=,/-]")
-
-
-def _check_job_id(job_id: str) -> str:
-    """Validate a scheduler job id (or dry-run placeholder) before it is used."""
-    if not isinstance(job_id, str) or not _JOB_ID_RE.fullmatch(job_id) or job_id.startswith("-"):
-        raise ValueError(f"invalid job id {job_id!r}")
-    return job_id
-
-
-def _check_scheduler(scheduler: str) -> str:
-    if scheduler not in SCHEDULERS:
-        raise ValueError(f"unknown scheduler {scheduler!r}: choose one of {', '.join(SCHEDULERS)}")
-    return scheduler
 
 
 # --------------------------------------------------------------------------
@@ -337,7 +327,7 @@ _DIRECTIVES = {
 def _body(job: Job) -> list[str]:
     """Shell part of the script: strict mode, cd, exports, the command (all quoted)."""
     lines = [
-        "# Written by granwall.scheduler; re-render rather than edit.",
+        "# Written by granwall.execute.scheduler; re-render rather than edit.",
         "set -euo pipefail",
         f"cd -- {shlex.quote(str(job.workdir.absolute()))}",
     ]
@@ -502,4 +492,3 @@ def _submit_one(job: Job, scheduler: str, path: Path, env: dict[str, str], deps:
     return job_id
 
 
-from .jobstate import job_state  # noqa: E402,F401 - re-exported: part of this module's API

@@ -8,7 +8,7 @@ Wall contacts use the ``granular`` wall model: on LAMMPS 22 Jul 2025 the classic
 
 from __future__ import annotations
 
-from .schema import Contact
+from granwall.model.schema import Contact
 
 
 def g(x: float) -> str:

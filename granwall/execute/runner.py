@@ -19,8 +19,10 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Callable
 
-from . import __version__, engine
-from .monitor import LogFollower, LogState
+from granwall import __version__
+
+from granwall.execute import engine
+from granwall.execute.monitor import LogFollower, LogState
 
 LOG = "log.lammps"
 
@@ -64,7 +66,7 @@ def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str
     (the wheel's mpirun, or e.g. srun) with an lmp executable for more."""
     accel = ["-sf", "omp", "-pk", "omp", str(omp)] if omp > 1 else []
     if mpi <= 1 and lmp is None:
-        return [sys.executable, "-m", "granwall.runner", deck, *accel]
+        return [sys.executable, "-m", "granwall.execute.runner", deck, *accel]
     exe = [lmp or engine.lmp_executable(), "-in", deck, "-log", LOG, "-screen", "none", *accel]
     if mpi <= 1:
         return exe
@@ -114,7 +116,7 @@ def execute(folder: Path, mpi: int = 1, omp: int = 1,
 
 
 def _finish(folder: Path, manifest: dict, state: LogState, rc: int, seconds: float) -> dict:
-    from .resume import earlier_logs, merged_stages
+    from granwall.execute.resume import earlier_logs, merged_stages
 
     dt = manifest["timestep"]
     stages = merged_stages([*earlier_logs(folder), folder / LOG])

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import jinja2
 
-from . import __version__
-from .schema import Fill, MoveWall, Quiesce, Scene
+from granwall import __version__
+from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
 
 PACKING_DECK = "packing.in"
 MOTION_DECK = "motion.in"
@@ -25,11 +25,11 @@ FINAL_RESTART = "final.restart"
 
 def template_dir() -> Path:
     """The templates/ folder: inside the installed package, or at the source tree's top."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "templates", here.parent / "templates"):
+    package = Path(__file__).resolve().parents[1]
+    for candidate in (package / "templates", package.parent / "templates"):
         if (candidate / "deck.lmp.j2").exists():
             return candidate
-    raise FileNotFoundError(f"granwall templates not found next to {here}")
+    raise FileNotFoundError(f"granwall templates not found in or next to {package}")
 
 
 def environment() -> jinja2.Environment:
@@ -81,15 +81,6 @@ class Deck:
 def steps(time: float, dt: float) -> int:
     """Number of steps (at least 1) covering ``time`` (tau) at step ``dt`` (tau)."""
     return max(1, int(round(time / dt)))
-
-
-def split_protocol(scene: Scene) -> tuple[list, list]:
-    """Stages of the packing deck (up to the settle before the first move) and of the motion deck."""
-    kinds = [s.stage for s in scene.protocol]
-    if "move_wall" not in kinds:
-        return list(scene.protocol), []
-    first_move = kinds.index("move_wall")
-    return list(scene.protocol[:first_move]), list(scene.protocol[first_move:])
 
 
 def stage_labels(scene: Scene) -> list[str]:
@@ -153,7 +144,7 @@ def geometry(scene: Scene) -> dict:
 
 
 def wall_context(scene: Scene) -> dict:
-    from . import styles
+    from granwall.deck import styles
 
     obs = scene.observe
     contacts = " contacts" if (obs.profiles or obs.contacts) else ""
@@ -184,7 +175,7 @@ def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
     ``resume`` ({"stage", "begin_step", "begin_time", "completed", "checkpoint"}) renders the
     deck that continues an interrupted run from its checkpoint instead.
     """
-    from . import styles
+    from granwall.deck import styles
 
     plans = deck_stages(scene, kind, resume)
     if resume:

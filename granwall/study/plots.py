@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .study_table import ABSOLUTE, STATES, pareto_front
+from granwall.study.table import ABSOLUTE, STATES, pareto_front
 
 TITLES = {"sat_stress": "saturation stress (fit)", "kappa": "kappa", "janssen_l": "Janssen length l",
           "sigma_base": "sigma_zz at the base (model-free)", "packing_fraction": "packing fraction",
@@ -47,7 +47,7 @@ def pareto_plot(df: pd.DataFrame, column: str, noise_level: float, stem: Path,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
-    from .study_table import setting_means  # noqa: PLC0415
+    from granwall.study.table import setting_means  # noqa: PLC0415
 
     state, name = column.split("_", 1)
     settings = setting_means(df) if settings is None else settings
@@ -102,7 +102,7 @@ def _decorate(ax, df: pd.DataFrame, state: str, name: str, top: float) -> None:
 
 def pareto_plots(df: pd.DataFrame, noise: pd.Series, folder: Path, settings: pd.DataFrame | None = None) -> list[Path]:
     """One Pareto plot (PNG + PDF) per state and quantity with any finite error."""
-    from .study_table import QUANTITIES  # noqa: PLC0415
+    from granwall.study.table import QUANTITIES  # noqa: PLC0415
 
     out = []
     for state in STATES:

@@ -7,7 +7,7 @@ a fixed height-to-radius ratio, the pour region scaled with R), the quiescence t
 every settle/relax stage, the contact law (Hooke / Hertz), and, on the reference scene, MPI
 ranks and OpenMP threads (cost only) and other seeds (the packing-to-packing noise). Each
 variant is a full granwall campaign run by pipeline.run_campaign in OUTDIR/<variant>/, so a
-rerun skips finished variants. granwall.study_table turns the run folders into the table,
+rerun skips finished variants. granwall.study.table turns the run folders into the table,
 the Pareto plots and a summary. Units: lj, d = m = g = 1; times in tau, CPU time in seconds.
 """
 
@@ -24,9 +24,9 @@ from pathlib import Path
 
 import yaml
 
-from . import campaign as campaign_mod
-from .campaign import CampaignError
-from .schema import Scene
+from granwall.model import campaign as campaign_mod
+from granwall.model.campaign import CampaignError
+from granwall.model.schema import Scene
 
 #: t_c/dt of the time-step variants (the paper's dt = 1e-4 tau is t_c/dt = 49.7).
 STEPS_PER_CONTACT = (25.0, 12.0)
@@ -261,7 +261,7 @@ def run_variant(v: Variant, outdir: Path) -> dict:
     when this call ran all of it (None when it only finished part). Clean at jobs = 1 only:
     getrusage counts every child of this process. A variant that cannot start is reported failed;
     the study goes on."""
-    from .pipeline import run_campaign  # noqa: PLC0415
+    from granwall.execute.pipeline import run_campaign  # noqa: PLC0415
 
     folder = outdir / v.name
     camp = campaign_mod.from_dict(v.raw, source=v.name)
@@ -297,8 +297,7 @@ def accuracy(campaign_path: Path, outdir: Path, jobs: int = 1) -> Path:
 
     The reference runs first; the other variants follow, ``jobs`` at a time (timings are only
     clean at jobs = 1: variants running side by side share the cores). Writes OUTDIR/accuracy.csv
-    and .parquet, OUTDIR/pareto/*.png|pdf and OUTDIR/accuracy.md (granwall.study_table)."""
-    from . import study_table  # noqa: PLC0415
+    and .parquet, OUTDIR/pareto/*.png|pdf and OUTDIR/accuracy.md (granwall.study.table)."""
 
     campaign_path, outdir = Path(campaign_path), Path(outdir)
     vs = variants(load_raw(campaign_path))
@@ -308,7 +307,7 @@ def accuracy(campaign_path: Path, outdir: Path, jobs: int = 1) -> Path:
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
         for cost in pool.map(lambda v: run_variant(v, outdir), vs[1:]):
             _log_cost(cost)
-    return study_table.write_all(vs, outdir)
+    return write_all(vs, outdir)
 
 
 def _log(text: str) -> None:
@@ -319,3 +318,23 @@ def _log_cost(cost: dict) -> None:
     state = "failed: " + "; ".join(cost["failed"].values()) if cost["failed"] else (
         "ran" if cost["ran"] else "already done")
     _log(f"{cost['variant']}: {state} ({cost['wall_seconds']:.0f} s)")
+
+
+def write_all(variants, outdir: Path) -> Path:
+    """accuracy.csv/.parquet (one row per variant), reference_ensemble.csv/.parquet (mean, std, n
+    of each quantity over the reference ensemble), settings.csv/.parquet (setting_means),
+    pareto/*.png|pdf and accuracy.md under ``outdir``; return the path of accuracy.csv."""
+    from granwall.analysis.report import write_table  # noqa: PLC0415
+    from granwall.study.plots import pareto_plots, summary_markdown  # noqa: PLC0415
+    from granwall.study.table import ensemble, pooled_scatter, setting_means, table  # noqa: PLC0415
+
+    outdir = Path(outdir)
+    df = table(variants, outdir)
+    write_table(df, outdir / "accuracy")
+    write_table(ensemble(df).rename_axis("quantity").reset_index(), outdir / "reference_ensemble")
+    settings = setting_means(df)
+    write_table(settings, outdir / "settings")
+    scatter = pooled_scatter(df)
+    pareto_plots(df, scatter, outdir / "pareto", settings)
+    (outdir / "accuracy.md").write_text(summary_markdown(df, scatter, settings))
+    return outdir / "accuracy.csv"

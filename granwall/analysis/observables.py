@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from . import fits
+from granwall.analysis import fits
 
 GRAIN_VOLUME_FACTOR = math.pi / 6.0  # volume of a sphere of diameter d, in d^3
 
@@ -35,7 +35,7 @@ class Setup:
 
     @classmethod
     def from_run(cls, run) -> "Setup":
-        """The Setup of a granwall.readers.Run."""
+        """The Setup of a granwall.analysis.readers.Run."""
         count = run.params.get("particles", {}).get("count")
         return cls(run.radius, run.slab, run.base_top, run.grain_mass, run.diameter, run.mu,
                    run.mu_wall, None if count is None else int(count))
@@ -153,7 +153,7 @@ def packing_fraction(profile: pd.DataFrame, setup: Setup, z0: float) -> float:
 
 def fit_profile(profile: pd.DataFrame, setup: Setup, z0: float, phi: float,
                 bottom: float = 3.0, top: float = 1.0) -> dict:
-    """Janssen and Vanel-Clement fits (granwall.fits) of sigma_zz on slabs from base top + ``bottom``
+    """Janssen and Vanel-Clement fits (granwall.analysis.fits) of sigma_zz on slabs from base top + ``bottom``
     to z0 - ``top`` (d), rho_g = phi x grain density x g (mg/d^3). {model: ProfileFit or error str}."""
     rho_g = fits.bulk_weight_density(phi, grain_density=setup.grain_density, g=setup.g)
     out = {}

@@ -13,7 +13,7 @@ from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from . import physics
+from granwall.model import physics
 
 #: The densest random packing a pour can reach; used to check that N spheres fit.
 RANDOM_CLOSE_PACKING = 0.64
@@ -334,3 +334,12 @@ def _check_timestep(scene: Scene) -> None:
             f"{limit.critical_timestep:.3g} tau (>= {physics.MIN_STEPS_PER_CONTACT} steps per contact needs "
             f"<= {min(t.contact_time for t in times) / physics.MIN_STEPS_PER_CONTACT:.3g} tau)"
         )
+
+
+def split_protocol(scene: "Scene") -> tuple[list, list]:
+    """Stages of the packing deck (up to the settle before the first move) and of the motion deck."""
+    kinds = [s.stage for s in scene.protocol]
+    if "move_wall" not in kinds:
+        return list(scene.protocol), []
+    first_move = kinds.index("move_wall")
+    return list(scene.protocol[:first_move]), list(scene.protocol[first_move:])
