@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
 import click
 from rich.console import Console
+from rich.markup import escape
 
 from granwall import __version__
 from granwall.model.campaign import CampaignError, load
@@ -17,7 +19,8 @@ console = Console(stderr=True)
 
 def _fail(exc: Exception, code: int = 2):
     """Print a granwall error and exit with ``code`` (2: bad input, 1: a run failed)."""
-    console.print(f"[bold red]error:[/] {exc}", highlight=False)
+    text = escape(str(exc))  # a user's key or value is text, never rich markup
+    console.print(f"[bold red]error:[/] {text}", highlight=False, soft_wrap=True)  # one line a problem
     sys.exit(code)
 
 
@@ -28,8 +31,34 @@ def _load(path: str):
         _fail(exc)
 
 
-def _outdir(campaign, output: str | None) -> Path:
-    return Path(output) if output else Path("runs") / campaign.name
+def _outdir(campaign, output: str | None, create: bool = True) -> Path:
+    return check_outdir(Path(output) if output else Path("runs") / campaign.name, create)
+
+
+def check_outdir(path: Path, create: bool = True) -> Path:
+    """``path`` as a folder granwall can write in (made if ``create``); else one line and exit 2."""
+    path = Path(path)
+    try:
+        existing = next((p for p in [path, *path.parents] if p.exists()), Path.cwd())
+        if not existing.is_dir():
+            where = "it is a file" if existing == path else f"{existing} is a file"
+            _fail(f"{path}: cannot be the output folder: {where}, not a folder")
+        if create:
+            path.mkdir(parents=True, exist_ok=True)
+            existing = path
+    except OSError as exc:
+        _fail(f"{path}: cannot create the output folder: {exc.strerror or exc}")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        _fail(f"{path}: cannot write in the output folder: {existing} is not writable")
+    return path
+
+
+def _existing_folder(path: str) -> Path:
+    """``path``, a folder that exists; else one line and exit 2."""
+    folder = Path(path)
+    if not folder.is_dir():
+        _fail(f"{folder}: " + ("not a folder" if folder.exists() else "no such folder"))
+    return folder
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -131,11 +160,12 @@ def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
 
 
 @main.command()
-@click.argument("outdir", type=click.Path(file_okay=False, exists=True))
+@click.argument("outdir", type=click.Path())
 def status(outdir):
     """Table of the runs under OUTDIR: stage, progress, state, elapsed time."""
     from granwall.execute.progress import status_table
 
+    _existing_folder(outdir)
     out = Console()
     if not out.is_terminal:
         out = Console(width=200)
@@ -143,12 +173,14 @@ def status(outdir):
 
 
 @main.command()
-@click.argument("outdir", type=click.Path(file_okay=False, exists=True))
+@click.argument("outdir", type=click.Path())
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="analysis folder [OUTDIR/analysis]")
 def analyze(outdir, output):
     """Read every run under OUTDIR into tables, the paper's figures and a report page."""
     from granwall.analysis.report import analyze as run_analysis
 
+    outdir = _existing_folder(outdir)
+    check_outdir(Path(output) if output else outdir / "analysis", create=False)
     folder = run_analysis(Path(outdir), Path(output) if output else None)
     click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md)")
 
@@ -162,7 +194,12 @@ def _profile(path: str | None) -> dict:
         return {}
     import yaml
 
-    data = yaml.safe_load(Path(path).read_text()) or {}
+    from granwall.model import yamlsafe
+
+    try:
+        data = yamlsafe.load_yaml(yamlsafe.read_text(Path(path))) or {}
+    except yaml.YAMLError as exc:
+        _fail(f"{path}: not valid YAML: {yamlsafe.one_line(exc)}")
     unknown = sorted(set(data) - set(RESOURCE_KEYS))
     if not isinstance(data, dict) or unknown:
         raise click.BadParameter(f"{path}: unknown keys {unknown}; allowed: {', '.join(RESOURCE_KEYS)}")
@@ -191,7 +228,7 @@ def submit(campaign, output, scheduler, dry_run, profile, **given):
     camp = _load(campaign)
     resources = _profile(profile) | {k: v for k, v in given.items() if v is not None}
     try:
-        submit_campaign(camp, _outdir(camp, output), scheduler, dry_run, console=console, **resources)
+        submit_campaign(camp, _outdir(camp, output, create=not dry_run), scheduler, dry_run, console=console, **resources)
     except (CampaignError, RuntimeError, ValueError) as exc:
         _fail(exc)
 
@@ -211,6 +248,7 @@ def study_accuracy(campaign, output, jobs):
     against CAMPAIGN's settings; tabulate CPU cost against the error of the paper's observables."""
     from granwall.study.accuracy import accuracy
 
+    check_outdir(Path(output))
     try:
         table = accuracy(Path(campaign), Path(output), jobs=jobs)
     except CampaignError as exc:

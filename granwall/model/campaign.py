@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +19,11 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from granwall.model.schema import Scene, split_protocol
+from granwall.model import yamlsafe
+from granwall.model.schema import Scene, budget_problems, split_protocol
+
+#: The most state points (runs) one campaign's sweep may expand to.
+MAX_STATE_POINTS = 1000
 
 
 class CampaignError(ValueError):
@@ -44,7 +49,7 @@ class CampaignFile(BaseModel):
 
     model_config = ConfigDict(extra="allow", frozen=True)
     name: str = Field(..., pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
-    description: str = ""
+    description: str = Field("", max_length=10_000)
     sweep: Sweep | None = None
 
 
@@ -106,13 +111,28 @@ def format_errors(err: ValidationError, source: str, prefix: str = "") -> str:
         loc = ".".join(filter(None, [prefix, loc])) or "scene"
         msg = e["msg"].removeprefix("Value error, ")
         # a whole-scene check names its field and value in the message itself
-        value = "" if e["type"] in ("missing", "value_error") and isinstance(e["input"], dict) else f" (got {e['input']!r})"
+        value = "" if e["type"] in ("missing", "value_error") and isinstance(e["input"], dict) else f" (got {_short_repr(e['input'])})"
+        if e["type"] in ("int_type", "float_type") and isinstance(e["input"], (bool, str)):
+            kind = "an integer" if e["type"] == "int_type" else "a number"
+            msg = f"must be {kind}, not {'true/false' if isinstance(e['input'], bool) else 'a string'}"
         if e["type"] == "extra_forbidden":
             msg, value = "unknown key", ""
             allowed = _allowed_keys(Scene, [p for p in e["loc"][:-1] if not isinstance(p, int)])
             if allowed:
                 msg += "; allowed: " + ", ".join(allowed)
         lines.append(f"  - {loc}: {msg}{value}")
+    return "\n".join(lines)
+
+
+def _short_repr(value: Any, width: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 5] + " ...)"
+
+
+def format_problems(problems: list[tuple[str, str]], source: str, prefix: str = "") -> str:
+    """The same lines as :func:`format_errors`, for (field, message) pairs."""
+    lines = [f"{source}: invalid campaign ({len(problems)} problem{'s' * (len(problems) > 1)})"]
+    lines += [f"  - {'.'.join(filter(None, [prefix, loc]))}: {msg}" for loc, msg in problems]
     return "\n".join(lines)
 
 
@@ -138,11 +158,13 @@ def load(path: str | Path) -> Campaign:
     """Read, validate and expand a campaign file; raise CampaignError before anything runs."""
     path = Path(path)
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = yamlsafe.load_yaml(yamlsafe.read_text(path))
     except FileNotFoundError:
         raise CampaignError(f"{path}: no such campaign file") from None
+    except OSError as exc:
+        raise CampaignError(f"{path}: cannot read the campaign file: {exc.strerror or exc}") from None
     except yaml.YAMLError as exc:
-        raise CampaignError(f"{path}: not valid YAML: {exc}") from None
+        raise CampaignError(f"{path}: not valid YAML: {yamlsafe.one_line(exc)}") from None
     return from_dict(raw, source=str(path))
 
 
@@ -165,6 +187,7 @@ def from_dict(raw: Any, source: str = "<campaign>") -> Campaign:
 def expand(sweep: Sweep, source: str) -> list[dict]:
     """The sweep's state points: {axis path: value} dicts, as a product or zipped."""
     paths, values = list(sweep.axes), list(sweep.axes.values())
+    _check_sweep_size(sweep, source)
     if sweep.mode == "zip":
         lengths = {len(v) for v in values}
         if len(lengths) > 1:
@@ -176,11 +199,26 @@ def expand(sweep: Sweep, source: str) -> list[dict]:
     return [dict(zip(paths, combo)) for combo in combos]
 
 
+def _check_sweep_size(sweep: Sweep, source: str) -> None:
+    """Refuse a sweep of more than MAX_STATE_POINTS runs from its axes' lengths, before expanding it."""
+    lengths = [len(v) for v in sweep.axes.values()]
+    points = math.prod(lengths) if sweep.mode == "product" else max(lengths)
+    if points > MAX_STATE_POINTS:
+        shape = " x ".join(map(str, lengths)) if sweep.mode == "product" else f"zip of {max(lengths)}"
+        raise CampaignError(f"{source}: sweep has {points:,} state points ({shape}); at most "
+                            f"{MAX_STATE_POINTS:,} per campaign: split it into several campaigns")
+
+
 def _validate_scene(data: dict, source: str, prefix: str = "") -> Scene:
+    """The scene of ``data``, its fields and its budget (steps, output, memory) checked."""
     try:
-        return Scene.model_validate(data)
+        scene = Scene.model_validate(data)
     except ValidationError as err:
         raise CampaignError(format_errors(err, source, prefix)) from None
+    problems = budget_problems(scene)
+    if problems:
+        raise CampaignError(format_problems(problems, source, prefix))
+    return scene
 
 
 def _make_run(campaign: str, base: Scene, point: dict, source: str) -> Run:

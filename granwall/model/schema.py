@@ -9,9 +9,10 @@ time in tau = sqrt(d/g), every velocity in d/tau, every energy in mgd.
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from granwall.model import physics
 
@@ -20,16 +21,39 @@ RANDOM_CLOSE_PACKING = 0.64
 GRAIN_DENSITY = 6.0 / math.pi  # m/d^3: a sphere of d = 1 has m = 1
 
 
-class Strict(BaseModel):
-    """Unknown keys are errors; values are immutable once validated."""
+#: Bounds of a physically sensible scene (README "Limits"): lengths in d, times in tau.
+MAX_RADIUS = 1e3  # d
+MAX_HEIGHT = 1e5  # d: pour heights and wall travel
+MAX_TIME = 1e8  # tau: any stage or interval
+MAX_STIFFNESS = 1e10  # mg/d
+MAX_DAMPING = 1e6  # 1/tau
+MAX_STAGES = 100
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+_EXPONENT_NUMBER = re.compile(r"[-+]?(?:\d[\d_]*(?:\.\d*)?|\.\d+)[eE][-+]?\d+")
+
+
+def _exponent_text(value):
+    """YAML 1.1 (PyYAML's safe_load) leaves 1e-4 and 2.0e5 strings: read those as numbers."""
+    if isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(value.strip()):
+        return float(value.replace("_", ""))
+    return value
+
+
+#: A finite float: an int is taken, a bool or a string is not (but for 1e-4 written by YAML 1.1).
+Real = Annotated[float, BeforeValidator(_exponent_text)]
+
+
+class Strict(BaseModel):
+    """Unknown keys are errors; values are immutable once validated. Types are strict (true is
+    not 1, "5" is not 5) and every float is finite."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class Particles(Strict):
     count: int = Field(50_000, ge=1, le=10_000_000, description="number of mobile spheres N")
-    diameter: float = Field(1.0, gt=0, description="sphere diameter (d)")
-    density: float = Field(GRAIN_DENSITY, gt=0, description="material density (m/d^3); 6/pi gives m = 1")
+    diameter: Real = Field(1.0, ge=0.01, le=100, description="sphere diameter (d)")
+    density: Real = Field(GRAIN_DENSITY, ge=1e-3, le=1e3, description="material density (m/d^3); 6/pi gives m = 1")
 
     @property
     def mass(self) -> float:
@@ -37,7 +61,7 @@ class Particles(Strict):
 
 
 class Container(Strict):
-    radius: float = Field(10.0, gt=0, description="side wall radius R (d)")
+    radius: Real = Field(10.0, gt=0, le=MAX_RADIUS, description="side wall radius R (d)")
     wall_backend: Literal["auto", "zcylinder", "region"] = Field(
         "auto",
         description="side-wall implementation: 'region' (fix wall/gran/region on a moving cylinder, "
@@ -51,24 +75,24 @@ class Container(Strict):
 
 
 class Base(Strict):
-    thickness: float = Field(2.0, gt=0, le=20, description="height of the frozen rough base (d)")
-    packing_fraction: float = Field(
+    thickness: Real = Field(2.0, gt=0, le=20, description="height of the frozen rough base (d)")
+    packing_fraction: Real = Field(
         0.30, gt=0.05, le=0.40, description="target volume fraction of the random frozen base"
     )
-    wall_gap: float = Field(
-        0.0, ge=0, description="clearance (d) between the base grains and the side wall; > 0 keeps a "
+    wall_gap: Real = Field(
+        0.0, ge=0, le=MAX_RADIUS, description="clearance (d) between the base grains and the side wall; > 0 keeps a "
         "downward-moving wall from wedging grains against frozen base grains (the floor is flat there)"
     )
 
 
 class Contact(Strict):
     model: Literal["hooke", "hertz"] = "hooke"
-    kn: float = Field(2e5, gt=0, description="normal stiffness (mg/d)")
-    kt: Optional[float] = Field(None, ge=0, description="tangential stiffness (mg/d); null = 2/7 kn")
-    gamma_n: float = Field(50.0, ge=0, description="normal damping (1/tau)")
-    gamma_t: float = Field(0.0, ge=0, description="tangential damping (1/tau)")
-    mu: float = Field(0.5, ge=0, le=10, description="particle-particle friction coefficient")
-    mu_wall: float = Field(0.5, ge=0, le=10, description="particle-wall friction coefficient")
+    kn: Real = Field(2e5, gt=0, le=MAX_STIFFNESS, description="normal stiffness (mg/d)")
+    kt: Optional[Real] = Field(None, ge=0, le=MAX_STIFFNESS, description="tangential stiffness (mg/d); null = 2/7 kn")
+    gamma_n: Real = Field(50.0, ge=0, le=MAX_DAMPING, description="normal damping (1/tau)")
+    gamma_t: Real = Field(0.0, ge=0, le=MAX_DAMPING, description="tangential damping (1/tau)")
+    mu: Real = Field(0.5, ge=0, le=10, description="particle-particle friction coefficient")
+    mu_wall: Real = Field(0.5, ge=0, le=10, description="particle-wall friction coefficient")
 
     @property
     def kt_value(self) -> float:
@@ -87,13 +111,13 @@ class Fill(Strict):
     """Pour the N spheres from a height, inserted over time as in the paper."""
 
     stage: Literal["fill"] = "fill"
-    height: float = Field(180.0, gt=0, description="top of the insertion region above the floor (d)")
-    thickness: float = Field(10.0, gt=0, description="height of the insertion region (d)")
-    volume_fraction: float = Field(0.3, gt=0, le=0.5, description="fix pour volume fraction per insertion")
-    drop_height: Optional[float] = Field(
-        None, gt=0, description="grains enter the pour region with the speed of a free fall from this "
+    height: Real = Field(180.0, gt=0, le=MAX_HEIGHT, description="top of the insertion region above the floor (d)")
+    thickness: Real = Field(10.0, gt=0, le=MAX_HEIGHT, description="height of the insertion region (d)")
+    volume_fraction: Real = Field(0.3, gt=0, le=0.5, description="fix pour volume fraction per insertion")
+    drop_height: Optional[Real] = Field(
+        None, gt=0, le=MAX_HEIGHT, description="grains enter the pour region with the speed of a free fall from this "
         "height (d): a pour from drop_height without simulating the flight above 'height'; null = at rest")
-    max_time: float = Field(5_000.0, gt=0, description="cap on the pour (tau)")
+    max_time: Real = Field(5_000.0, gt=0, le=MAX_TIME, description="cap on the pour (tau)")
 
     @model_validator(mode="after")
     def _drop_above_insertion(self):
@@ -135,9 +159,9 @@ class Quiesce(Strict):
     ke_pp_rest, the hottest grain's ke_max, id, r, z and contacts, quenched, verdict).
     """
 
-    ke_threshold: float = Field(1e-8, gt=0, description="quiescence criterion E_k per particle (mgd)")
-    max_time: float = Field(200.0, gt=0, description="cap on the stage (tau)")
-    check_every: float = Field(0.5, gt=0, description="interval between quiescence checks (tau)")
+    ke_threshold: Real = Field(1e-8, gt=0, le=1e3, description="quiescence criterion E_k per particle (mgd)")
+    max_time: Real = Field(200.0, gt=0, le=MAX_TIME, description="cap on the stage (tau)")
+    check_every: Real = Field(0.5, gt=0, le=MAX_TIME, description="interval between quiescence checks (tau)")
     rattlers: Literal["exclude", "quench", "report"] = Field(
         "exclude",
         description="free grains that alone hold E_k per grain above ke_threshold: 'exclude' ends the stage "
@@ -164,9 +188,9 @@ class MoveWall(Strict):
     """Slide the side wall along z at wall_velocity for a time or a distance, then stop it."""
 
     stage: Literal["move_wall"] = "move_wall"
-    wall_velocity: float = Field(..., description="v_s (d/tau): > 0 moves up (+z), < 0 down")
-    time: Optional[float] = Field(None, gt=0, description="duration t_s of the movement (tau)")
-    distance: Optional[float] = Field(None, gt=0, description="wall travel Delta z (d)")
+    wall_velocity: Real = Field(..., description="v_s (d/tau): > 0 moves up (+z), < 0 down")
+    time: Optional[Real] = Field(None, gt=0, le=MAX_TIME, description="duration t_s of the movement (tau)")
+    distance: Optional[Real] = Field(None, gt=0, le=MAX_HEIGHT, description="wall travel Delta z (d)")
 
     @model_validator(mode="after")
     def _one_of_time_distance(self):
@@ -177,6 +201,9 @@ class MoveWall(Strict):
             )
         if (self.time is None) == (self.distance is None):
             raise ValueError("give exactly one of 'time' (tau) or 'distance' (d) for move_wall")
+        if self.duration > MAX_TIME:
+            raise ValueError(f"move_wall.distance = {self.distance:g} d at wall_velocity = {self.wall_velocity:g} "
+                             f"d/tau takes {self.duration:.3g} tau: at most {MAX_TIME:g} tau")
         return self
 
     @property
@@ -196,8 +223,8 @@ Stage = Annotated[Union[Fill, Settle, MoveWall, Relax], Field(discriminator="sta
 class ProfilesObs(Strict):
     """Slab profiles: count, sigma_zz and side-wall friction per horizontal slab."""
 
-    slab: float = Field(1.0, gt=0, description="slab thickness dz (d)")
-    every: float = Field(10.0, gt=0, description="interval between profiles during wall movement (tau)")
+    slab: Real = Field(1.0, gt=0, le=MAX_HEIGHT, description="slab thickness dz (d)")
+    every: Real = Field(10.0, gt=0, le=MAX_TIME, description="interval between profiles during wall movement (tau)")
 
 
 class ContactsObs(Strict):
@@ -207,11 +234,11 @@ class ContactsObs(Strict):
 
 
 class Observe(Strict):
-    thermo_every: float = Field(1.0, gt=0, description="interval of thermo/progress lines (tau)")
+    thermo_every: Real = Field(1.0, gt=0, le=MAX_TIME, description="interval of thermo/progress lines (tau)")
     profiles: Optional[ProfilesObs] = ProfilesObs()
     contacts: Optional[ContactsObs] = ContactsObs()
     snapshots: bool = Field(True, description="dump positions at every stage end (dz, images)")
-    checkpoint_every: float = Field(50.0, gt=0, description="restart checkpoint interval (tau)")
+    checkpoint_every: Real = Field(50.0, gt=0, le=MAX_TIME, description="restart checkpoint interval (tau)")
 
 
 class Scene(Strict):
@@ -221,11 +248,11 @@ class Scene(Strict):
     container: Container = Container()
     base: Base = Base()
     contact: Contact = Contact()
-    timestep: float = Field(1e-4, gt=0, description="integration step dt (tau)")
+    timestep: Real = Field(1e-4, gt=0, le=1.0, description="integration step dt (tau)")
     seed: int = Field(58_712, ge=1, le=2**31 - 1, description="random seed (base and pour)")
     protocol: list[Stage] = Field(
         default_factory=lambda: [Fill(), Settle(), MoveWall(wall_velocity=1e-2, time=1e3), Relax()],
-        min_length=1,
+        min_length=1, max_length=MAX_STAGES,
     )
     observe: Observe = Observe()
 
@@ -334,6 +361,115 @@ def _check_timestep(scene: Scene) -> None:
             f"{limit.critical_timestep:.3g} tau (>= {physics.MIN_STEPS_PER_CONTACT} steps per contact needs "
             f"<= {min(t.contact_time for t in times) / physics.MIN_STEPS_PER_CONTACT:.3g} tau)"
         )
+
+
+#: What one run may ask of LAMMPS and the disk, estimated from the scene before anything runs.
+MAX_STAGE_STEPS = 1e11  # steps of one stage (its time / dt)
+MAX_INTERVAL_STEPS = 2**31 - 1  # LAMMPS reads an output or check interval as a 32-bit int
+MAX_CHECKPOINTS = 100_000  # restart files written over the protocol
+MAX_THERMO_LINES = 1_000_000  # lines of the log
+MAX_SLABS = 100_000  # slabs of one profile
+MAX_PROFILE_ROWS = 10_000_000  # slab rows over all the profiles of a run
+#: Measured on LAMMPS 22 Jul 2025: chunk/atom bin/1d with two per-chunk computes and a fix
+#: ave/time holds ~100 B per slab (2.0 GB for 2e7 slabs); a profile row is ~40 B of text, a
+#: thermo line ~100 B.
+BYTES_PER_SLAB, BYTES_PER_PROFILE_ROW, BYTES_PER_THERMO_LINE = 100, 40, 100
+
+
+def stage_duration(stage) -> float:
+    """Longest a stage can run (tau): its cap, or the wall movement's duration."""
+    return stage.duration if isinstance(stage, MoveWall) else stage.max_time
+
+
+def budget_problems(scene: Scene) -> list[tuple[str, str]]:
+    """(field, message) for each setting whose steps, intervals, output or memory is out of bounds.
+
+    Not part of Scene's validator: a scene probed at an extreme dt (the accuracy study asks
+    for contact times at dt = 1e-9 tau) is valid physics, only not a run to start; campaigns
+    check every run's scene with it before anything runs.
+    """
+    return _stage_steps(scene) + _intervals(scene) + _output_volume(scene) + _profile_volume(scene)
+
+
+def _stage_steps(scene: Scene) -> list[tuple[str, str]]:
+    dt, out = scene.timestep, []
+    for i, stage in enumerate(scene.protocol):
+        time, steps = stage_duration(stage), stage_duration(stage) / dt
+        if steps > MAX_STAGE_STEPS:
+            key = "max_time" if not isinstance(stage, MoveWall) else ("time" if stage.time else "distance")
+            out.append((f"protocol.{i}.{stage.stage}.{key}",
+                        f"{stage.stage} runs up to {time:g} tau = {steps:.3g} steps of timestep = {dt:g} tau; "
+                        f"a stage may take at most {MAX_STAGE_STEPS:g} steps: keep it under {MAX_STAGE_STEPS * dt:.3g} tau"))
+    return out
+
+
+def _interval_fields(scene: Scene) -> list[tuple[str, float]]:
+    obs = scene.observe
+    fields = [("observe.thermo_every", obs.thermo_every), ("observe.checkpoint_every", obs.checkpoint_every)]
+    if obs.profiles:
+        fields.append(("observe.profiles.every", obs.profiles.every))
+    return fields + [(f"protocol.{i}.{s.stage}.check_every", s.check_every)
+                     for i, s in enumerate(scene.protocol) if isinstance(s, Quiesce)]
+
+
+def _intervals(scene: Scene) -> list[tuple[str, str]]:
+    dt, out = scene.timestep, []
+    for field, every in _interval_fields(scene):
+        if every < dt * (1 - 1e-9):
+            out.append((field, f"{every:g} tau is shorter than one step (timestep = {dt:g} tau): use >= {dt:g} tau"))
+        elif every / dt > MAX_INTERVAL_STEPS:
+            out.append((field, f"{every:g} tau is {every / dt:.3g} steps of timestep = {dt:g} tau; LAMMPS takes an "
+                               f"interval of at most {MAX_INTERVAL_STEPS} steps: use <= {MAX_INTERVAL_STEPS * dt:.3g} tau"))
+    return out
+
+
+def _output_volume(scene: Scene) -> list[tuple[str, str]]:
+    """Thermo lines and restart files over the whole protocol (quiescence stages at their cap)."""
+    obs, dt, out = scene.observe, scene.timestep, []
+    total = sum(stage_duration(s) for s in scene.protocol)
+    for field, every, limit, what in (("thermo_every", obs.thermo_every, MAX_THERMO_LINES, "thermo lines"),
+                                      ("checkpoint_every", obs.checkpoint_every, MAX_CHECKPOINTS, "checkpoints")):
+        count = total / every
+        if count > limit and every >= dt * (1 - 1e-9):  # (shorter than a step: said by _intervals)
+            size = f" (~{_bytes(count * BYTES_PER_THERMO_LINE)} of log)" if what == "thermo lines" else ""
+            out.append((f"observe.{field}", f"{every:g} tau writes up to {count:.3g} {what}{size} over the "
+                         f"protocol's {total:g} tau; at most {limit:,}: use >= {total / limit:.3g} tau"))
+    return out
+
+
+def profile_estimate(scene: Scene) -> tuple[int, float]:
+    """(slabs of one profile, slab rows of all profiles of a run): the box is cut from z = 0 to
+    fill.height + d; each stage after the fill ends with a profile, and a moving wall writes one
+    every profiles.every."""
+    prof, dt = scene.observe.profiles, scene.timestep
+    slabs = math.ceil((scene.fill.height + scene.particles.diameter) / prof.slab)
+    series = sum(stage_duration(s) / max(prof.every, dt) for s in scene.protocol if isinstance(s, MoveWall))
+    return slabs, slabs * (sum(s.stage != "fill" for s in scene.protocol) + series)
+
+
+def _profile_volume(scene: Scene) -> list[tuple[str, str]]:
+    prof = scene.observe.profiles
+    if not prof:
+        return []
+    slabs, rows = profile_estimate(scene)
+    box = scene.fill.height + scene.particles.diameter
+    if slabs > MAX_SLABS:
+        return [("observe.profiles.slab",
+                 f"{prof.slab:g} d cuts the {box:g} d tall box into {slabs:.3g} slabs (~{_bytes(slabs * BYTES_PER_SLAB)} "
+                 f"in LAMMPS, {rows:.3g} profile rows); at most {MAX_SLABS:,} slabs: use slab >= {box / MAX_SLABS:.3g} d")]
+    if rows > MAX_PROFILE_ROWS:
+        return [("observe.profiles.every",
+                 f"{prof.every:g} tau makes {rows / slabs:.3g} profiles of {slabs} slabs = {rows:.3g} rows "
+                 f"(~{_bytes(rows * BYTES_PER_PROFILE_ROW)} on disk); at most {MAX_PROFILE_ROWS:,} rows: "
+                 f"raise profiles.every or profiles.slab")]
+    return []
+
+
+def _bytes(n: float) -> str:
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n / 1e3:.3g} kB"
 
 
 def split_protocol(scene: "Scene") -> tuple[list, list]:
