@@ -19,7 +19,8 @@ import pytest
 from granwall.execute import engine
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_atoms, read_pairs, read_profile
-from granwall.deck.render import render_deck
+from granwall.deck.render import profile_slabs, render_deck
+from granwall.runfolder import Manifest, RunFolder, identity
 from granwall.analysis.report import analyze
 from granwall.analysis.report_tables import TABLES
 from granwall.model.schema import Scene
@@ -60,9 +61,15 @@ def run_deck(folder: Path, scene: Scene, kind: str, packing: str | None) -> None
     with open(folder / "stdout.txt", "w") as out:
         subprocess.run([engine.lmp_executable(), "-in", deck.filename], cwd=folder, env=engine.subprocess_env(),
                        stdout=out, stderr=subprocess.STDOUT, check=True, timeout=600)
-    manifest = {"name": folder.name, "hash": "test", "kind": kind, "packing": packing, "status": "done",
-                "stages": stages_from_log(folder / "log.lammps", scene.timestep), "timestep": scene.timestep}
-    (folder / "manifest.json").write_text(json.dumps(manifest, indent=1))
+    write_manifest(folder, kind=kind, packing=packing, status="done", deck=deck.filename,
+                   stages=stages_from_log(folder / "log.lammps", scene.timestep), timestep=scene.timestep,
+                   particles=scene.particles.count, profile_slabs=profile_slabs(scene))
+
+
+def write_manifest(folder: Path, **fields) -> None:
+    """The manifest a runner writes, typed (granwall.runfolder.Manifest)."""
+    ident = identity({}, "", "test", "test")
+    RunFolder(folder).write(Manifest(name=folder.name, state_point="test", identity=ident, **fields))
 
 
 @pytest.fixture(scope="session")
@@ -75,8 +82,8 @@ def outdir(tmp_path_factory):
     run_deck(root / "motion-up", scene, "motion", "packing-test")
     failed = root / "motion-failed"
     failed.mkdir()
-    (failed / "manifest.json").write_text(json.dumps({"name": "motion-failed", "kind": "motion", "status": "failed",
-                                                      "packing": "packing-test", "stages": [], "timestep": 1e-4}))
+    write_manifest(failed, kind="motion", status="failed", packing="packing-test", deck="motion.in",
+                   timestep=1e-4, particles=300)
     return root
 
 

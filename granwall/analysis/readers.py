@@ -10,29 +10,34 @@ too, so the log holds totals (see "A trap in reading totals" in the LAMMPS notes
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from granwall.runfolder import DamagedFile, Outdir, RunFolder
+from granwall.runfolder.files import LOG
+from granwall.runfolder.outdir import ANALYSIS  # noqa: F401 - the analysis folder, re-exported
+
 #: Column names given to the side wall fix's per-atom array f_side_wall[1..7].
 WALL_COLUMNS = ["wall_flag", "wall_fx", "wall_fy", "wall_fz", "wall_cx", "wall_cy", "wall_cz"]
-#: The analysis folder inside OUTDIR; never a run.
-ANALYSIS = "analysis"
 
 
-@dataclass(frozen=True)
+@dataclass
 class Run:
-    """One run folder: ``manifest.json`` and ``params.json`` (the resolved granwall Scene)."""
+    """What the analysis reads of one run folder: its manifest (validated by RunFolder, here as
+    a plain dict), its parameters (the resolved Scene as a dict) and its outputs, each checked
+    against the manifest's record before it is read. A damaged folder has status 'damaged: ...'."""
 
     path: Path
     manifest: dict
     params: dict
+    folder: RunFolder | None = None
+    _checked: dict = field(default_factory=dict, repr=False)
 
     @property
     def name(self) -> str:
@@ -114,8 +119,21 @@ class Run:
         return next((s for s in self.stages if s.get("label") == label), None)
 
     def file(self, label: str, kind: str) -> Path:
-        """``<label>.<kind>`` in the run folder (kind: profile.dat, pairs.dump, atoms.dump, series.dat)."""
-        return self.path / f"{label}.{kind}"
+        """``<label>.<kind>`` in the run folder (kind: profile.dat, pairs.dump, atoms.dump, series.dat),
+        checked against what the manifest says the run wrote: DamagedFile when it is shorter, longer,
+        changed, or missing although written. A file the run never wrote is returned as a path that
+        does not exist."""
+        name = f"{label}.{kind}"
+        if name not in self._checked:
+            recorded = name in (self.manifest.get("outputs") or {})
+            if self.folder is not None and (recorded or (self.path / name).exists()):
+                self.folder.output(name, self._typed)
+            self._checked[name] = True
+        return self.path / name
+
+    @cached_property
+    def _typed(self):
+        return self.folder.manifest()
 
     def labels(self) -> list[str]:
         """Stage labels (in order) that have a profile or atoms dump at their end."""
@@ -126,27 +144,41 @@ class Run:
                 out.append(label)
         return out
 
+    @property
+    def profile_slabs(self) -> int | None:
+        """Slabs per profile block, as the manifest says the deck writes them."""
+        return self.manifest.get("profile_slabs")
+
     @cached_property
     def log(self) -> pd.DataFrame:
-        path = self.path / "log.lammps"
-        return read_log(path) if path.exists() else pd.DataFrame()
-
-
-def read_json(path: Path) -> dict:
-    return json.loads(Path(path).read_text())
+        """Thermo rows of every log of the run (interrupted tries first): for a step printed by
+        two tries, the earlier try's row (the uninterrupted trajectory's) is kept."""
+        logs = self.folder.logs() if self.folder is not None else [self.path / LOG]
+        frames = [read_log(p) for p in logs if p.exists()]
+        frames = [f for f in frames if len(f)]
+        if not frames:
+            return pd.DataFrame()
+        log = pd.concat(frames, ignore_index=True).drop_duplicates("Step", keep="first")
+        return log.sort_values("Step").reset_index(drop=True)
 
 
 def load_run(path: Path) -> Run:
-    """The Run in folder ``path`` (manifest.json must exist; a missing params.json reads as {})."""
-    path = Path(path)
-    params = path / "params.json"
-    return Run(path, read_json(path / "manifest.json"), read_json(params) if params.exists() else {})
+    """The Run in folder ``path``; a folder whose manifest or parameters are damaged reads as a
+    Run with status 'damaged: <file>: <reason>' and no parameters."""
+    folder = RunFolder(path)
+    try:
+        manifest = folder.manifest().model_dump(mode="json")
+        folder.params()
+    except DamagedFile as exc:
+        return Run(folder.path, {"name": folder.name, "status": str(exc)}, {}, None)
+    return Run(folder.path, manifest, folder.raw_params(), folder)
 
 
 def discover_runs(outdir: Path) -> list[Run]:
-    """Every run folder directly under ``outdir`` (those holding a manifest.json)."""
-    return [load_run(f) for f in sorted(Path(outdir).iterdir())
-            if f.is_dir() and f.name != ANALYSIS and (f / "manifest.json").exists()]
+    """Every run folder of the outdir's campaign (all run folders when it has no campaign.json)."""
+    out = Outdir(outdir)
+    members = out.members()
+    return [load_run(f.path) for f in out.folders() if members is None or f.name in members]
 
 
 @dataclass(frozen=True)
@@ -158,13 +190,26 @@ class ProfileBlock:
     table: pd.DataFrame
 
 
-def read_profile(path: Path) -> list[ProfileBlock]:
-    """All blocks of a ``fix ave/time mode vector`` profile or series file, in file order."""
-    lines = [ln.split() for ln in Path(path).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+def read_profile(path: Path, slabs: int | None = None) -> list[ProfileBlock]:
+    """All blocks of a ``fix ave/time mode vector`` profile or series file, by step. ``slabs``:
+    rows every block must have; a short, ragged or unparsable file raises DamagedFile."""
+    try:
+        return _profile_blocks(Path(path), slabs)
+    except (ValueError, IndexError) as exc:
+        raise DamagedFile(path, f"not a complete profile file ({exc})") from None
+
+
+def _profile_blocks(path: Path, slabs: int | None) -> list[ProfileBlock]:
+    lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     blocks, i = [], 0
     while i < len(lines):
         step, nrows = int(lines[i][0]), int(lines[i][1])
-        rows = np.array(lines[i + 1:i + 1 + nrows], dtype=float)
+        if slabs is not None and nrows != slabs:
+            raise ValueError(f"block at step {step} has {nrows} slabs, the deck writes {slabs}")
+        body = lines[i + 1:i + 1 + nrows]
+        if len(body) < nrows or len({len(r) for r in body}) > 1:
+            raise ValueError(f"block at step {step} is cut short ({len(body)} of {nrows} rows)")
+        rows = np.array(body, dtype=float)
         i += 1 + nrows
         if rows.size == 0:
             rows = np.zeros((0, 4))
@@ -173,9 +218,11 @@ def read_profile(path: Path) -> list[ProfileBlock]:
         table = pd.DataFrame({"slab": rows[:, 0].astype(int), "count": rows[:, 1],
                               "szz": rows[:, 2], "wall_fz": rows[:, 3]})
         blocks.append(ProfileBlock(step, table))
-    # a resumed run appends the blocks after its checkpoint again: the last one of a step wins
-    last = {b.step: b for b in blocks}
-    return [last[step] for step in sorted(last)]
+    # a resumed run that appended a step again: the first (uninterrupted) block of a step wins
+    first: dict[int, ProfileBlock] = {}
+    for b in blocks:
+        first.setdefault(b.step, b)
+    return [first[step] for step in sorted(first)]
 
 
 def read_log(path: Path) -> pd.DataFrame:
@@ -239,9 +286,17 @@ def _dump_sections(path: Path) -> tuple[list[str], dict[str, list[str]]]:
 
 
 def _dump_frame(path: Path) -> pd.DataFrame:
-    columns, sections = _dump_sections(path)
-    key = next(k for k in sections if k.startswith(("ATOMS", "ENTRIES")))
-    data = np.array([ln.split() for ln in sections[key] if ln.strip()], dtype=float)
+    """The last snapshot of a dump; DamagedFile when it is cut short or not a dump."""
+    try:
+        columns, sections = _dump_sections(path)
+        key = next(k for k in sections if k.startswith(("ATOMS", "ENTRIES")))
+        expected = int(next(v for k, v in sections.items() if k.startswith("NUMBER OF"))[0])
+        rows = [ln.split() for ln in sections[key] if ln.strip()]
+        if len(rows) != expected or any(len(r) != len(columns) for r in rows):
+            raise ValueError(f"{len(rows)} complete rows of {expected}")
+        data = np.array(rows, dtype=float)
+    except (ValueError, IndexError, StopIteration) as exc:
+        raise DamagedFile(path, f"not a complete LAMMPS dump ({exc or 'no ITEM sections'})") from None
     return pd.DataFrame(data.reshape(-1, len(columns)), columns=columns)
 
 

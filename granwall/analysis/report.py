@@ -17,6 +17,7 @@ import shutil
 from pathlib import Path
 
 from granwall.analysis.readers import ANALYSIS, discover_runs
+from granwall.runfolder import RunFolderError
 
 #: Modules whose source enters the fingerprint (a code change re-analyses).
 CODE = ["readers.py", "observables.py", "fits.py", "figures.py", "report.py", "report_tables.py",
@@ -31,6 +32,8 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False) -> Path:
     outdir = Path(outdir)
     out = Path(out) if out is not None else outdir / ANALYSIS
     runs = {r.name: r for r in discover_runs(outdir) if r.path.resolve() != out.resolve()}
+    if not runs:
+        raise RunFolderError(f"{outdir}: no run folders to analyse (folders holding a manifest.json)")
     stamp = fingerprint(runs.values())
     if not force and _up_to_date(out, stamp):
         return out

@@ -2,25 +2,28 @@
 
 Packing runs (fill, settle) go first, once per distinct packing; each motion run waits for
 its packing and starts from its restart file. Independent runs go in parallel (``jobs``);
-finished runs are skipped; one failed run never stops the others; a lock keeps two granwall
-processes out of the same output folder.
+finished runs are skipped; one failed or damaged run never stops the others. The outdir's
+lock keeps two ``granwall run`` out of one outdir, and each run folder's own lock keeps
+``granwall run``, ``granwall exec`` and batch jobs out of each other's folders.
 """
 
 from __future__ import annotations
 
-import fcntl
-import time
 from concurrent.futures import Future, ThreadPoolExecutor
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Literal
 
 from granwall.deck import render
-from granwall.model.campaign import Campaign, CampaignError, Run
-from granwall.execute.resume import resume_point
-from granwall.execute.runner import RunError, execute, read_json, write_json
-from granwall.model.schema import Scene
+from granwall.execute import engine
+from granwall.execute.resume import resume_point, trim_series
+from granwall.execute.runner import RunError, execute
+from granwall.model.campaign import Campaign, CampaignError, StatePoint
+from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
+from granwall import __version__
+
+#: What to do with a finished run whose identity changed: refuse (default), rerun it, keep it.
+StalePolicy = Literal["refuse", "rerun", "keep"]
 
 
 @dataclass
@@ -30,135 +33,170 @@ class Outcome:
     failed: dict[str, str] = field(default_factory=dict)
 
 
-@contextmanager
-def locked(outdir: Path):
-    """Hold an exclusive lock on ``outdir`` for as long as this process works in it."""
-    outdir.mkdir(parents=True, exist_ok=True)
-    with open(outdir / ".granwall.lock", "w") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise CampaignError(f"{outdir} is in use by another granwall process (lock .granwall.lock)") from None
-        yield
-
-
-def prepare(outdir: Path, run: Run, kind: str) -> Path:
-    """Create (or find) the folder of ``run``'s packing or motion deck; never overwrite results."""
-    folder = outdir / (run.packing_folder if kind == "packing" else run.folder)
-    key = run.packing_hash if kind == "packing" else run.hash
-    manifest = read_json(folder / "manifest.json")
-    if manifest is not None:
-        if manifest.get("hash") != key:
-            raise CampaignError(f"{folder} holds another run (hash {manifest.get('hash')}, expected {key})")
-        return folder
-    folder.mkdir(parents=True, exist_ok=True)
-    restart = None if kind == "packing" else f"../{run.packing_folder}/{render.FINAL_RESTART}"
-    name = f"packing-{run.packing_hash}" if kind == "packing" else run.name
-    deck = render.render_deck(run.scene, kind, {"name": name, "hash": key}, restart=restart)
-    (folder / deck.filename).write_text(deck.text)
-    write_json(folder / "params.json", run.scene.model_dump(mode="json"))
-    write_json(folder / "manifest.json", {
-        "name": name, "hash": key, "kind": kind, "status": "pending", "deck": deck.filename,
-        "packing": run.packing_folder if kind == "motion" else None,
-        "overrides": run.overrides if kind == "motion" else {},
-        "timestep": run.scene.timestep, "particles": run.scene.particles.count,
-        "stages": [], "planned_stages": [s.label for s in deck.stages]})
-    return folder
-
-
 def check_engine(campaign: Campaign) -> None:
     """Refuse a scene the installed LAMMPS cannot run as asked (before anything is written)."""
-    from granwall.execute import engine
-
     if any(r.scene.container.backend == "zcylinder" for r in campaign.runs) and not engine.info()["has_zcylinder"]:
         raise CampaignError(f"container.wall_backend = 'zcylinder': LAMMPS {engine.info()['version']} has no "
                             "zcylinder wall style; use 'region' (or 'auto')")
 
 
-def prepare_all(campaign: Campaign, outdir: Path) -> list[tuple[Path, Path | None]]:
-    """(packing folder, motion folder or None) for every run, all written before anything runs."""
+def render_run(run: StatePoint, kind: str, packing: Identity | None = None) -> tuple[render.Deck, Identity]:
+    """The deck of ``run``'s packing or motion, and the identity it gives the run."""
+    folder = run.packing_folder if kind == "packing" else run.folder
+    key = run.packing_hash if kind == "packing" else run.hash
+    restart = None if kind == "packing" else f"../{run.packing_folder}/{render.FINAL_RESTART}"
+    deck = render.render_deck(run.scene, kind, {"name": folder, "hash": key}, restart=restart)
+    ident = identity(run.scene.model_dump(mode="json"), deck.text, __version__, str(engine.info()["version"]),
+                     packing.key if packing else None)
+    return deck, ident
+
+
+def prepare(outdir: Path, run: StatePoint, kind: str, stale: StalePolicy = "refuse",
+            packing: Identity | None = None) -> tuple[RunFolder, Identity, str]:
+    """Create (or find) the folder of ``run``'s packing or motion deck: (folder, identity,
+    state). Results are never overwritten: a stale run is refused, set aside or kept."""
+    folder = RunFolder(outdir / (run.packing_folder if kind == "packing" else run.folder))
+    deck, ident = render_run(run, kind, packing)
+    if not folder.exists():
+        return _create(folder, run, kind, deck, ident), ident, "pending"
+    m = folder.manifest()
+    point = run.packing_hash if kind == "packing" else run.hash
+    if m.state_point != point:
+        raise CampaignError(f"{folder.path} holds another run (state point {m.state_point}, expected {point})")
+    changed = RunFolder.stale_parts(m, ident)
+    if not changed:
+        return folder, ident, m.status
+    if m.status == "pending":  # nothing computed yet: take today's deck
+        folder.file(deck.filename).write_text(deck.text)
+        folder.update(identity=ident.model_dump())
+        return folder, ident, "pending"
+    if stale == "keep":
+        folder.update(accepted_identity=ident.key)
+        return folder, ident, m.status
+    if stale == "rerun":
+        with folder.lock():
+            folder.set_aside(everything=True)
+        return _create(folder, run, kind, deck, ident), ident, "pending"
+    return folder, ident, f"stale ({', '.join(changed)} changed)"
+
+
+def _create(folder: RunFolder, run: StatePoint, kind: str, deck: render.Deck, ident: Identity) -> RunFolder:
+    manifest = Manifest(name=folder.name, state_point=run.packing_hash if kind == "packing" else run.hash,
+                        identity=ident, kind=kind, deck=deck.filename,
+                        packing=run.packing_folder if kind == "motion" else None,
+                        overrides=run.overrides if kind == "motion" else {}, timestep=run.scene.timestep,
+                        particles=run.scene.particles.count, planned_stages=[s.label for s in deck.stages],
+                        profile_slabs=render.profile_slabs(run.scene))
+    return RunFolder.create(folder.path, run.scene, deck.filename, deck.text, manifest)
+
+
+def prepare_all(campaign: Campaign, outdir: Path, stale: StalePolicy = "refuse",
+                force_outdir: bool = False) -> list[tuple[RunFolder, RunFolder | None]]:
+    """(packing folder, motion folder or None) for every run, all written before anything runs.
+    Stale finished runs are refused together, with how to decide, unless ``stale`` says."""
     check_engine(campaign)
-    write_json(outdir / "campaign.json", {"name": campaign.name, "source": campaign.source,
-                                         "runs": [r.folder for r in campaign.runs]})
-    pairs = []
+    out = Outdir(outdir).check(create=True)
+    out.claim(campaign.name, campaign.source, [r.folder for r in campaign.runs if r.has_motion],
+              sorted({r.packing_folder for r in campaign.runs}), force=force_outdir)
+    pairs, refused, packings = [], [], {}
     for run in campaign.runs:
-        packing = prepare(outdir, run, "packing")
-        pairs.append((packing, prepare(outdir, run, "motion") if run.has_motion else None))
+        if run.packing_folder not in packings:
+            packings[run.packing_folder] = _prepared(outdir, run, "packing", stale, None, refused)
+        packing, ident = packings[run.packing_folder]
+        motion = _prepared(outdir, run, "motion", stale, ident, refused)[0] if run.has_motion else None
+        pairs.append((packing, motion))
+    if refused:
+        raise CampaignError(f"{len(refused)} finished run(s) are stale: what the campaign renders today differs "
+                            "from what they ran: " + "; ".join(refused) + ". Rerun them with --stale rerun "
+                            "(their outputs move to previous-*/), or keep them with --stale keep")
     return pairs
 
 
-def status_of(folder: Path) -> str:
-    return (read_json(folder / "manifest.json") or {}).get("status", "missing")
+def _prepared(outdir, run, kind, stale, packing, refused):
+    try:
+        folder, ident, state = prepare(outdir, run, kind, stale, packing)
+    except DamagedFile as exc:  # this run is damaged; the others carry on
+        return RunFolder(exc.path.parent), None
+    if state.startswith("stale"):
+        refused.append(f"{folder.name} {state[6:]}")
+    return folder, ident
 
 
-def set_aside(folder: Path) -> Path | None:
-    """Move the outputs of an unfinished earlier try into previous-<time>/ (nothing is deleted)."""
-    keep = {"params.json", "manifest.json", render.PACKING_DECK, render.MOTION_DECK}
-    batch = ("job.", "previous-")  # the batch job's own files stay where the scheduler writes them
-    stale = [p for p in folder.iterdir() if p.name not in keep and not p.name.startswith(batch)
-             and p.suffix not in (".out", ".err")]
-    if not stale:
-        return None
-    target = folder / f"previous-{time.strftime('%Y%m%dT%H%M%S')}"
-    target.mkdir()
-    for p in stale:
-        p.rename(target / p.name)
-    return target
+def status_of(folder: RunFolder) -> str:
+    return folder.state()
 
 
-def start(folder: Path, mpi: int, omp: int, on_progress, resume: bool, **launch) -> dict:
-    """Run ``folder`` from its checkpoint (``resume``) when it has one, else from the start.
-    ``launch``: ``launcher`` and ``lmp`` for runner.execute."""
-    manifest = read_json(folder / "manifest.json")
-    if manifest["status"] == "done":
-        return manifest
-    point = resume_point(folder, manifest["timestep"]) if resume and manifest["status"] != "pending" else None
-    if point is None:
-        if manifest["status"] != "pending":
-            set_aside(folder)
-        return execute(folder, mpi, omp, on_progress, **launch)
-    scene = Scene.model_validate(read_json(folder / "params.json"))
-    restart = None if manifest["kind"] == "packing" else f"../{manifest['packing']}/{render.FINAL_RESTART}"
-    deck = render.render_deck(scene, manifest["kind"], {"name": manifest["name"], "hash": manifest["hash"]},
-                              restart=restart, resume=point)
-    (folder / deck.filename).write_text(deck.text)
-    manifest.update(resumed_from=point, earlier_wall_seconds=manifest.get("wall_seconds") or 0.0)
-    write_json(folder / "manifest.json", manifest)
-    return execute(folder, mpi, omp, on_progress, deck=deck.filename, **launch)
+def resume_deck(folder: RunFolder, m: Manifest, point: dict) -> str:
+    """Write the deck that continues ``folder``'s run from ``point``; trim what the killed try
+    wrote past the checkpoint from the movement's series (kept beside it)."""
+    scene = folder.params()
+    restart = None if m.kind == "packing" else f"../{m.packing}/{render.FINAL_RESTART}"
+    deck = render.render_deck(scene, m.kind, {"name": m.name, "hash": m.state_point}, restart=restart, resume=point)
+    folder.file(deck.filename).write_text(deck.text)
+    for stage in deck.stages:
+        trim_series(folder.file(f"{stage.label}.series.dat"), point["step"])
+    return deck.filename
+
+
+def start(folder: RunFolder, mpi: int, omp: int, on_progress, resume: bool, **launch) -> Manifest:
+    """Run ``folder`` (under its lock) from its checkpoint (``resume``) when it has a readable
+    one, else from the start. ``launch``: ``launcher`` and ``lmp`` for runner.execute."""
+    with folder.lock():
+        m = folder.manifest()
+        if m.status == "done":
+            return m
+        point, notes = resume_point(folder, m.timestep) if resume and m.status != "pending" else (None, [])
+        if point is None:
+            if m.status != "pending":
+                folder.set_aside()
+            if notes:
+                folder.update(resume_notes=m.resume_notes + notes, resumed_from=None)
+            return execute(folder, mpi, omp, on_progress, **launch)
+        deck = resume_deck(folder, m, point)
+        folder.update(resumed_from=point, earlier_wall_seconds=m.wall_seconds or 0.0,
+                      resume_notes=m.resume_notes + notes + [f"resumed in {point['stage']} from "
+                                                            f"{point['checkpoint']} at step {point['step']}"])
+        return execute(folder, mpi, omp, on_progress, deck=deck, **launch)
 
 
 def run_campaign(campaign: Campaign, outdir: Path, jobs: int = 1, mpi: int = 1, omp: int = 1,
-                 on_progress: Callable[[str, object], None] | None = None, resume: bool = False) -> Outcome:
+                 on_progress: Callable[[str, object], None] | None = None, resume: bool = False,
+                 stale: StalePolicy = "refuse", force_outdir: bool = False) -> Outcome:
     """Run every unfinished run of ``campaign`` under ``outdir``."""
     outcome = Outcome()
-    with locked(outdir):
-        pairs = prepare_all(campaign, outdir)
+    with Outdir(outdir).lock():
+        pairs = prepare_all(campaign, outdir, stale, force_outdir)
         with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
             packings: dict[Path, Future] = {}
             for packing, _ in pairs:
-                if packing not in packings:
-                    packings[packing] = pool.submit(_one, packing, mpi, omp, on_progress, outcome, resume)
-            motions = [pool.submit(_after, packings[p], m, mpi, omp, on_progress, outcome, resume)
+                if packing.path not in packings:
+                    packings[packing.path] = pool.submit(_one, packing, mpi, omp, on_progress, outcome, resume)
+            motions = [pool.submit(_after, packings[p.path], m, mpi, omp, on_progress, outcome, resume)
                        for p, m in pairs if m is not None]
             for future in [*packings.values(), *motions]:
                 future.result()
     return outcome
 
 
-def _one(folder: Path, mpi: int, omp: int, on_progress, outcome: Outcome, resume: bool) -> bool:
-    if status_of(folder) == "done":
+def _one(folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome, resume: bool) -> bool:
+    state = folder.state()
+    if state == "done":
         outcome.skipped.append(folder.name)
         return True
+    if state.startswith("damaged"):
+        outcome.failed[folder.name] = state
+        return False
     try:
         start(folder, mpi, omp, (lambda s: on_progress(folder.name, s)) if on_progress else None, resume)
-    except RunError as exc:
+    except (RunError, RunFolderError) as exc:
         outcome.failed[folder.name] = str(exc)
         return False
     outcome.done.append(folder.name)
     return True
 
 
-def _after(packing: Future, folder: Path, mpi: int, omp: int, on_progress, outcome: Outcome, resume: bool) -> bool:
+def _after(packing: Future, folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome,
+           resume: bool) -> bool:
     if not packing.result():
         outcome.failed[folder.name] = "not run: its packing run failed"
         return False

@@ -1,30 +1,28 @@
 """Running one deck: in a child process through the LAMMPS Python module, or with mpirun lmp.
 
-A run folder holds the deck, ``params.json`` (the resolved scene), ``manifest.json`` (status,
-versions, timings per stage), the LAMMPS log and every output. A failing run is marked failed
-with the stage, the step and LAMMPS' own error line; nothing in the folder is deleted.
+The run folder (granwall.runfolder.RunFolder) holds the deck, the resolved parameters, the
+typed manifest, the LAMMPS log and every output; this module only runs the deck and writes
+what the log says into the manifest. A failing run is marked failed with the stage, the step
+and LAMMPS' own error line; nothing in the folder is deleted.
 """
 
 from __future__ import annotations
 
 import ctypes
-import json
 import os
-import signal
 import platform
+import signal
 import subprocess
 import sys
 import time
 from datetime import datetime, timezone
-from pathlib import Path
 from typing import Callable
 
 from granwall import __version__
-
 from granwall.execute import engine
-from granwall.execute.monitor import LogFollower, LogState
-
-LOG = "log.lammps"
+from granwall.execute.monitor import LogFollower, LogState, parse_log
+from granwall.runfolder import Manifest, RunFolder
+from granwall.runfolder.files import LOG
 
 
 class RunError(RuntimeError):
@@ -35,26 +33,14 @@ class RunError(RuntimeError):
         self.run, self.stage, self.reason = run, stage, reason
 
 
-def write_json(path: Path, data: dict) -> None:
-    """Write JSON atomically (a reader never sees half a file)."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=False, default=str) + "\n")
-    os.replace(tmp, path)
-
-
-def read_json(path: Path) -> dict | None:
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        return None
-
-
-def versions() -> dict:
+def versions(lmp_exe: str | None = None) -> dict:
+    """Versions of everything that runs the deck (``lmp_exe``: a cluster's own LAMMPS)."""
     import numpy
 
     lmp = engine.info()
     return {"granwall": __version__, "lammps": lmp["version"], "lammps_packages": lmp["packages"],
-            "python": platform.python_version(), "numpy": numpy.__version__, "host": platform.node()}
+            "lammps_executable": lmp_exe or "python module", "python": platform.python_version(),
+            "numpy": numpy.__version__, "host": platform.node()}
 
 
 def now() -> str:
@@ -88,54 +74,64 @@ def _die_with_parent() -> None:
     libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
 
 
-def execute(folder: Path, mpi: int = 1, omp: int = 1,
+def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
             on_progress: Callable[[LogState], None] | None = None, poll: float = 0.5,
-            launcher: str | None = None, lmp: str | None = None, deck: str | None = None) -> dict:
+            launcher: str | None = None, lmp: str | None = None, deck: str | None = None) -> Manifest:
     """Run the deck in ``folder`` (its own, or ``deck``, e.g. a resume deck) to the end;
-    update and return its manifest."""
-    manifest = read_json(folder / "manifest.json") or {}
-    argv = command(deck or manifest["deck"], mpi, omp, launcher, lmp)
+    update and return its manifest. The caller holds the folder's lock."""
+    m = folder.manifest()
+    argv = command(deck or m.deck, mpi, omp, launcher, lmp)
     env = engine.subprocess_env() | {"OMP_NUM_THREADS": str(omp)}
-    manifest.update(status="running", started=now(), command=argv, mpi_ranks=mpi, omp_threads=omp,
-                    versions=versions(), pid=None, error=None, batch_job=_batch_job())
-    follower = LogFollower(folder / LOG)
-    if (folder / LOG).exists():  # an interrupted earlier try: keep its log
-        os.replace(folder / LOG, folder / f"log.{int(time.time())}.interrupted")
+    m = folder.update(status="running", started=now(), command=argv, mpi_ranks=mpi, omp_threads=omp,
+                      versions=versions(lmp), pid=None, error=None, batch_job=_batch_job(), finished=None)
+    folder.keep_log("interrupted")  # an interrupted earlier try: keep its log
+    follower = LogFollower(folder.log)
     t0 = time.monotonic()
-    with open(folder / "stdout.txt", "w") as out, open(folder / "stderr.txt", "w") as err:
-        proc = subprocess.Popen(argv, cwd=folder, env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
+    with open(folder.file("stdout.txt"), "w") as out, open(folder.file("stderr.txt"), "w") as err:
+        proc = subprocess.Popen(argv, cwd=folder.path, env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
                                 preexec_fn=_die_with_parent)
-        manifest["pid"] = proc.pid
-        write_json(folder / "manifest.json", manifest)
+        folder.update(pid=proc.pid)
         while proc.poll() is None:
             time.sleep(poll)
             if on_progress:
                 on_progress(follower.poll())
-    state = follower.poll()
-    return _finish(folder, manifest, state, proc.returncode, time.monotonic() - t0)
+    return _finish(folder, follower.poll(), proc.returncode, time.monotonic() - t0)
 
 
-def _finish(folder: Path, manifest: dict, state: LogState, rc: int, seconds: float) -> dict:
-    from granwall.execute.resume import earlier_logs, merged_stages
+def stage_results(folder: RunFolder, dt: float) -> list[dict]:
+    """The stages over every log of the run, each with the wall's travel (d) at its end."""
+    from granwall.execute.resume import merged_stages
 
-    dt = manifest["timestep"]
-    stages = merged_stages([*earlier_logs(folder), folder / LOG])
-    manifest.update(stages=[s.to_dict(dt) for s in stages], finished=now(), pid=None,
-                    wall_seconds=round(seconds + manifest.get("earlier_wall_seconds", 0.0), 2))
-    capped = [s["label"] for s in manifest["stages"] if s.get("quiescent") is False]
-    manifest["not_quiescent"] = capped
+    out, travel = [], 0.0
+    for rec in merged_stages(folder.logs()):
+        row = rec.to_dict(dt)
+        travel = float(row.get("wall_dz", travel))
+        out.append(row | {"travel": travel})
+    return out
+
+
+def log_warnings(folder: RunFolder) -> list[str]:
+    """Every distinct LAMMPS WARNING line of the run's logs, in order."""
+    seen: dict[str, None] = {}
+    for log in folder.logs():
+        for w in getattr(parse_log(log), "warnings", []):
+            seen.setdefault(w, None)
+    return list(seen)
+
+
+def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Manifest:
+    m = folder.manifest()
+    stages = stage_results(folder, m.timestep)
+    changes = dict(stages=stages, finished=now(), pid=None, wall_seconds=round(seconds + m.earlier_wall_seconds, 2),
+                   not_quiescent=[s["label"] for s in stages if s.get("quiescent") is False],
+                   warnings=log_warnings(folder), base=getattr(state, "base", None) or m.base)
     if rc == 0 and state.done:
-        manifest["status"] = "done"
-        write_json(folder / "manifest.json", manifest)
-        return manifest
+        return folder.update(status="done", outputs=folder.record_outputs(), **changes)
     stage = state.current.label if state.current and not state.current.done else "setup"
-    reason = state.error or _tail(folder / "stderr.txt") or f"exit code {rc}"
-    manifest.update(status="failed", error={"stage": stage, "step": state.step, "reason": reason})
-    write_json(folder / "manifest.json", manifest)
-    log = folder / LOG
-    if log.exists():
-        os.replace(log, folder / f"log.{int(time.time())}.failed")
-    raise RunError(manifest.get("name", folder.name), stage, f"{reason} (step {state.step}; see {folder})")
+    reason = state.error or _tail(folder.file("stderr.txt")) or f"exit code {rc}"
+    folder.update(status="failed", error={"stage": stage, "step": state.step, "reason": reason}, **changes)
+    folder.keep_log("failed")
+    raise RunError(m.name, stage, f"{reason} (step {state.step}; see {folder.path})")
 
 
 def _tail(path: Path, lines: int = 3) -> str:

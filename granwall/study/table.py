@@ -45,7 +45,7 @@ def overlaps(atoms: pd.DataFrame, pairs: pd.DataFrame) -> np.ndarray:
 def state_physics(run, label: str, model: str) -> dict:
     """Observables of ``run`` at the end of stage ``label`` (profile, atoms and pairs dumps)."""
     setup = obs.Setup.from_run(run)
-    prof = obs.stress_profile(read_profile(run.file(label, "profile.dat"))[-1].table, setup)
+    prof = obs.stress_profile(read_profile(run.file(label, "profile.dat"), run.profile_slabs)[-1].table, setup)
     z0 = obs.pile_height(prof, setup)
     phi = obs.packing_fraction(prof, setup, z0)
     out = {"pile_height": z0 - setup.base_top, "packing_fraction": phi,
