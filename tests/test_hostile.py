@@ -136,7 +136,8 @@ def test_an_int_is_taken_for_a_float():
 
 @pytest.mark.parametrize("section, words", [
     ("container: {radius: .inf}", ["container.radius", "finite number", "inf"]),
-    ("container: {radius: 2.0e3}", ["container.radius", "less than or equal to 1000", "2000"]),
+    ("container: {radius: 2.0e3}", ["container.radius", "less than or equal to 1000 d (got 2000.0)"]),
+    ("contact: {kn: 1.0e12}", ["contact.kn", "less than or equal to 10000000000 mg/d"]),
     ("particles: {count: 500, diameter: .nan}", ["particles.diameter", "finite number"]),
     ("observe: {checkpoint_every: .inf}", ["observe.checkpoint_every", "finite number"]),
     ("timestep: -1e-4", ["timestep", "greater than 0"]),
@@ -155,7 +156,7 @@ def test_an_infinite_or_huge_time_fails_check_and_render_writes_nothing(tmp_path
                                              f"{{stage: fill, height: 60.0, max_time: {value}}}"), f"t{i}.yaml")
         out = tmp_path / f"out{i}"
         proc = granwall("render", path, "-o", out)
-        assert_one_line_refusal(proc, "protocol.0.fill.max_time", problems=1)
+        assert_one_line_refusal(proc, "protocol.0.fill.max_time", "100000000 tau" if i else "finite", problems=1)
         assert not out.exists()
 
 

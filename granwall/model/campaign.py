@@ -115,6 +115,8 @@ def format_errors(err: ValidationError, source: str, prefix: str = "") -> str:
         if e["type"] in ("int_type", "float_type") and isinstance(e["input"], (bool, str)):
             kind = "an integer" if e["type"] == "int_type" else "a number"
             msg = f"must be {kind}, not {'true/false' if isinstance(e['input'], bool) else 'a string'}"
+        if e["type"] in _BOUND_ERRORS and _unit(e["loc"]):
+            msg += f" {_unit(e['loc'])}"
         if e["type"] == "extra_forbidden":
             msg, value = "unknown key", ""
             allowed = _allowed_keys(Scene, [p for p in e["loc"][:-1] if not isinstance(p, int)])
@@ -136,8 +138,27 @@ def format_problems(problems: list[tuple[str, str]], source: str, prefix: str = 
     return "\n".join(lines)
 
 
+#: pydantic's bound errors, whose message gains the field's unit: "less than or equal to 1000 d".
+_BOUND_ERRORS = ("less_than", "less_than_equal", "greater_than", "greater_than_equal")
+
+
+def _unit(loc: tuple) -> str:
+    """The unit a field's description gives, "side wall radius R (d)" -> "d"; "" if none."""
+    *parents, name = [p for p in loc if not isinstance(p, int) and not str(p).startswith("function-after")]
+    model = _model_at(Scene, parents)
+    field = model.model_fields.get(name) if model else None
+    found = re.search(r"\(([^()]+)\)(?:[;:]|$)", (field.description or "") if field else "")
+    return found.group(1) if found else ""
+
+
 def _allowed_keys(model: type[BaseModel], loc: list) -> list[str]:
     """Field names of the model that ``loc`` points into (protocol stages by their kind)."""
+    found = _model_at(model, loc)
+    return list(found.model_fields) if found else []
+
+
+def _model_at(model: type[BaseModel], loc: list) -> type[BaseModel] | None:
+    """The model that ``loc`` points into (protocol stages by their kind), or None."""
     from granwall.model import schema
 
     stages = {"fill": schema.Fill, "settle": schema.Settle, "move_wall": schema.MoveWall, "relax": schema.Relax}
@@ -149,9 +170,9 @@ def _allowed_keys(model: type[BaseModel], loc: list) -> list[str]:
         inner = [a for a in getattr(field.annotation, "__args__", (field.annotation,)) if isinstance(a, type)
                  and issubclass(a, BaseModel)] if field else []
         if not inner:
-            return []
+            return None
         model = inner[0]
-    return list(model.model_fields)
+    return model
 
 
 def load(path: str | Path) -> Campaign:
