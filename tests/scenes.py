@@ -25,6 +25,14 @@ def small_campaign(name: str = "small", count: int = 200, radius: float = 3.0, s
     return campaign.from_dict(raw, source=name)
 
 
+def write_manifest(folder: Path, **fields) -> None:
+    """A typed manifest (granwall.runfolder.Manifest) for a hand-made run folder."""
+    from granwall.runfolder import Manifest, RunFolder, identity
+
+    fields = {"state_point": "test", "deck": "packing.in", "timestep": 1e-4, "particles": 1} | fields
+    RunFolder(folder).write(Manifest(name=folder.name, identity=identity({}, "", "test", "test"), **fields))
+
+
 def run_small(outdir: Path, **kwargs) -> tuple[campaign.Campaign, pipeline.Outcome]:
     camp = small_campaign(**kwargs)
     return camp, pipeline.run_campaign(camp, outdir, jobs=2)

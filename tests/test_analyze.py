@@ -20,7 +20,7 @@ from granwall.execute import engine
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_atoms, read_pairs, read_profile
 from granwall.deck.render import profile_slabs, render_deck
-from granwall.runfolder import Manifest, RunFolder, identity
+from scenes import write_manifest
 from granwall.analysis.report import analyze
 from granwall.analysis.report_tables import TABLES
 from granwall.model.schema import Scene
@@ -65,11 +65,6 @@ def run_deck(folder: Path, scene: Scene, kind: str, packing: str | None) -> None
                    stages=stages_from_log(folder / "log.lammps", scene.timestep), timestep=scene.timestep,
                    particles=scene.particles.count, profile_slabs=profile_slabs(scene))
 
-
-def write_manifest(folder: Path, **fields) -> None:
-    """The manifest a runner writes, typed (granwall.runfolder.Manifest)."""
-    ident = identity({}, "", "test", "test")
-    RunFolder(folder).write(Manifest(name=folder.name, state_point="test", identity=ident, **fields))
 
 
 @pytest.fixture(scope="session")

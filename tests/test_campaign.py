@@ -68,7 +68,7 @@ def test_sweep_expands_and_shares_one_packing():
     assert [r.scene.protocol[2].wall_velocity for r in camp.runs] == [0.1, -0.1, 0.01]
     assert all(r.scene.protocol[2].time is None and r.scene.protocol[2].distance == 1.0 for r in camp.runs)
     assert len(camp.packings()) == 1 and len({r.folder for r in camp.runs}) == 3
-    assert camp.runs[0].folder.startswith("ok_v+1e-01_dz1-")
+    assert camp.runs[0].folder.startswith("ok_v+0.1_dz1-")
 
 
 def test_sweep_over_a_packing_field_makes_distinct_packings():

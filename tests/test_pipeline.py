@@ -10,6 +10,7 @@ import pytest
 
 from granwall.execute import pipeline
 from granwall.model.campaign import CampaignError
+from granwall.runfolder import Outdir, RunFolderError
 from scenes import run_small, small_campaign
 
 MOVE = {"wall_velocity": 0.1, "distance": 0.3}
@@ -27,8 +28,8 @@ def small_run(tmp_path_factory):
     return out, camp, outcome
 
 
-def manifest(folder: Path) -> dict:
-    return json.loads((folder / "manifest.json").read_text())
+def manifest(folder) -> dict:
+    return json.loads((getattr(folder, "path", folder) / "manifest.json").read_text())
 
 
 def test_small_fill_settles_or_reports_the_cap(small_run):
@@ -74,15 +75,15 @@ def test_rerun_skips_finished_runs(small_run):
 
 def test_a_second_process_cannot_enter_a_locked_outdir(small_run):
     out, camp, _ = small_run
-    with pipeline.locked(out):
-        with pytest.raises(CampaignError, match="in use by another granwall process"):
+    with Outdir(out).lock():
+        with pytest.raises(RunFolderError, match="in use by another granwall process"):
             pipeline.run_campaign(camp, out)
 
 
 def test_a_failing_run_names_run_stage_and_reason_and_spares_the_others(tmp_path):
     camp = small_campaign(count=60, sweep={"seed": [11, 12]}, settle_time=1.0)
     pairs = pipeline.prepare_all(camp, tmp_path)
-    broken = pairs[0][0] / "packing.in"
+    broken = pairs[0][0].file("packing.in")
     text = broken.read_text()
     broken.write_text(text.replace("fix             quiescent", "fix             nonsense all no/such/style\n"
                                    "fix             quiescent", 1))
@@ -92,7 +93,7 @@ def test_a_failing_run_names_run_stage_and_reason_and_spares_the_others(tmp_path
     assert "no/such/style" in failed["error"]["reason"]
     assert f"run {failed['name']} failed in stage 'settle'" in outcome.failed[pairs[0][0].name]
     assert manifest(pairs[1][0])["status"] == "done"
-    assert broken.exists() and list(pairs[0][0].glob("log.*.failed"))
+    assert broken.exists() and list(pairs[0][0].path.glob("log.*.failed"))
 
 
 def test_mpi_run_through_mpirun_and_plain_lmp(tmp_path):

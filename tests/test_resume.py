@@ -112,3 +112,24 @@ def test_kill_minus_nine_then_resume_matches_the_uninterrupted_run(reference, tm
         assert np.array_equal(a, b), label  # grains, pair stress and wall force per slab
     final = np.abs(positions(folder / "relax.atoms.dump") - positions(ref / run.folder / "relax.atoms.dump"))
     assert final.max() == 0.0
+
+    # ... and so is its analysis: series, profiles, fits, log columns, zeta, displacements.
+    assert_same_analysis(ref, out, tmp_path)
+    data = lambda p: [ln for ln in p.read_text().splitlines() if not ln.startswith("#")]  # noqa: E731
+    # trimmed back to the checkpoint, then appended (LAMMPS repeats its comment header)
+    assert data(folder / "move_wall.series.dat") == data(ref / run.folder / "move_wall.series.dat")
+
+
+def assert_same_analysis(ref: Path, out: Path, tmp_path: Path) -> None:
+    """Every analysis table of the resumed outdir equals the uninterrupted one's."""
+    import pandas as pd
+
+    from granwall.analysis.report import analyze
+
+    a, b = analyze(ref, tmp_path / "ref-analysis"), analyze(out, tmp_path / "out-analysis")
+    tables = sorted(p.name for p in a.glob("*.csv"))
+    assert tables and tables == sorted(p.name for p in b.glob("*.csv"))
+    for name in tables:
+        if (a / name).read_bytes() != (b / name).read_bytes():  # show where
+            pd.testing.assert_frame_equal(pd.read_csv(a / name), pd.read_csv(b / name), check_exact=True, obj=name)
+            raise AssertionError(f"{name} differs")

@@ -15,6 +15,8 @@ from granwall.model import physics
 from granwall.study import accuracy as study
 
 from granwall.study import table as study_table
+from granwall.model.schema import Scene
+from scenes import write_manifest
 from granwall.model.campaign import CampaignError, from_dict
 
 BASE = Path(__file__).resolve().parents[1] / "campaigns" / "accuracy.yaml"
@@ -141,14 +143,16 @@ def write_dumps(folder: Path, label: str, overlap: float) -> None:
 
 def write_run(folder: Path, kind: str, label: str, l: float, overlap: float, loop: float, mpi: int = 1) -> None:
     folder.mkdir(parents=True)
-    params = {"particles": {"count": 480}, "container": {"radius": 3.0}, "base": {"thickness": 2.0},
-              "contact": {"mu": 0.5, "mu_wall": 0.5}, "timestep": 1e-4, "observe": {"profiles": {"slab": 1.0}},
-              "protocol": [{"stage": "move_wall", "wall_velocity": 0.1, "distance": 1.0}]}
+    params = Scene.model_validate({
+        "particles": {"count": 480}, "container": {"radius": 3.0}, "base": {"thickness": 2.0},
+        "contact": {"mu": 0.5, "mu_wall": 0.5}, "timestep": 1e-4, "observe": {"profiles": {"slab": 1.0}},
+        "protocol": [{"stage": "fill", "height": 40.0}, {"stage": "settle"},
+                     {"stage": "move_wall", "wall_velocity": 0.1, "distance": 1.0}, {"stage": "relax"}],
+    }).model_dump(mode="json")
     stage = {"label": label, "kind": label, "begin_step": 0, "end_step": 1000, "loop_seconds": loop,
              "matom_steps_per_s": 2.0, "ke_pp": 1e-9, "quiescent": True}
-    manifest = {"name": folder.name, "kind": kind, "status": "done", "timestep": 1e-4, "mpi_ranks": mpi,
-                "omp_threads": 1, "wall_seconds": loop + 1.0, "stages": [stage]}
-    (folder / "manifest.json").write_text(json.dumps(manifest))
+    write_manifest(folder, kind=kind, status="done", timestep=1e-4, mpi_ranks=mpi, omp_threads=1,
+                   wall_seconds=loop + 1.0, stages=[stage], particles=480)
     (folder / "params.json").write_text(json.dumps(params))
     write_profile(folder / f"{label}.profile.dat", l)
     write_dumps(folder, label, overlap)

@@ -19,6 +19,7 @@ from granwall.execute import engine
 from granwall.execute.resume import resume_point, trim_series
 from granwall.execute.runner import RunError, execute
 from granwall.model.campaign import Campaign, CampaignError, StatePoint
+from granwall.model.schema import profile_estimate
 from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
 from granwall import __version__
 
@@ -86,7 +87,7 @@ def _create(folder: RunFolder, run: StatePoint, kind: str, deck: render.Deck, id
                         packing=run.packing_folder if kind == "motion" else None,
                         overrides=run.overrides if kind == "motion" else {}, timestep=run.scene.timestep,
                         particles=run.scene.particles.count, planned_stages=[s.label for s in deck.stages],
-                        profile_slabs=render.profile_slabs(run.scene))
+                        profile_slabs=profile_estimate(run.scene)[0] if run.scene.observe.profiles else None)
     return RunFolder.create(folder.path, run.scene, deck.filename, deck.text, manifest)
 
 
