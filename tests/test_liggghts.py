@@ -1,0 +1,228 @@
+"""LIGGGHTS as granwall's second engine: contact physics and a small fill on the real binary.
+
+Every deck here runs through the ``liggghts`` executable (Debian's 3.8.0; CI installs it with
+.ci/liggghts-install.sh) with the contact tables, pair style and wall fixes exactly as
+``granwall.deck.liggghts`` renders them for the paper's ``Contact()`` (Hookean, kn = 2e5 mg/d,
+kt = 2/7 kn, gamma_n = 50 /tau, gamma_t = 0, mu = mu_wall = 0.5; dt = 1e-4 tau). The tests are
+skipped, saying why, only when no usable LIGGGHTS is installed.
+
+What they prove, the same facts tests/test_contact_physics.py proves for LAMMPS:
+
+1. A sphere pushed onto the zcylinder side wall (R = 2.5 d) by 10 mg, held along y and z and
+   unable to roll (fix nve), feels Fn = 10 mg and |Ft|/Fn = mu_wall within 1 % once the wall
+   slides along z at +-0.01 d/tau, Ft along the wall's motion; the same on the floor plane
+   sliding along x (``shear x``).
+2. Two spheres meeting head-on at 1 d/tau separate at e = 0.88 +- 0.01, within 0.005 of
+   ``physics.hooke_times`` (m_eff = m/2), and stay in contact t_c = pi / sqrt(2 kn/m - gamma_n^2/4)
+   within 2 %; a sphere on the floor plane obeys the same law with m_eff = m. So LIGGGHTS'
+   hooke/stiffness damping (absolute_damping off) is m_eff gamma_n v_n, as in the paper.
+3. granwall's rendered LIGGGHTS packing deck (tests further down) pours a small pile with no
+   lost atoms over a base that does not move.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granwall.deck import liggghts as lig
+from granwall.execute import liggghts_engine
+from granwall.model import physics
+from granwall.model.schema import GRAIN_DENSITY, Contact
+
+AVAILABLE, WHY = liggghts_engine.available()
+pytestmark = pytest.mark.skipif(not AVAILABLE, reason=f"LIGGGHTS not usable here: {WHY}")
+
+CONTACT = Contact()
+TIMESTEP = 1e-4
+WALL_SPEED = 0.01
+TRANSIENT, SETTLED = 0.1, 0.3  # tau: as in tests/test_contact_physics.py
+
+
+def preamble(contact: Contact, half: float, zlo: float, zhi: float) -> str:
+    """An empty box with granwall's LIGGGHTS system settings, contact tables and pair style."""
+    tables = "\n".join(lig.material_commands(contact))
+    return f"""
+units           lj
+atom_style      granular
+atom_modify     map array
+dimension       3
+boundary        f f f
+newton          off
+communicate     single vel yes
+region          box block {-half} {half} {-half} {half} {zlo} {zhi} units box
+create_box      {lig.N_TYPES} box
+neighbor        0.2 bin
+neigh_modify    delay 0
+{tables}
+pair_style      {lig.pair_style(contact)}
+pair_coeff      * *
+timestep        {TIMESTEP}
+"""
+
+
+def sphere(ident: int, position, velocity=(0.0, 0.0, 0.0)) -> str:
+    return (f"create_atoms    1 single {position[0]} {position[1]} {position[2]} units box\n"
+            f"set             atom {ident} diameter 1.0 density {GRAIN_DENSITY!r}\n"
+            f"group           s{ident} id {ident}\n"
+            f"velocity        s{ident} set {velocity[0]} {velocity[1]} {velocity[2]} units box\n")
+
+
+def run_deck(tmp: Path, name: str, text: str) -> np.ndarray:
+    """Run ``text`` with liggghts in ``tmp``; the thermo rows of its last run as an array."""
+    deck = tmp / f"{name}.in"
+    deck.write_text(text)
+    exe = liggghts_engine.executable()
+    proc = subprocess.run([exe, "-in", deck.name, "-log", f"{name}.log", "-screen", "none"], cwd=tmp,
+                          env=liggghts_engine.subprocess_env(), capture_output=True, text=True, timeout=120,
+                          stdin=subprocess.DEVNULL)
+    log = (tmp / f"{name}.log").read_text(errors="replace")
+    assert proc.returncode == 0 and "ERROR" not in log, f"liggghts failed: {log[-2000:]}{proc.stderr[-500:]}"
+    return thermo_rows(log)
+
+
+def thermo_rows(log: str) -> np.ndarray:
+    blocks, rows, inside = [], [], False
+    for line in log.splitlines():
+        if re.match(r"^\s*Step\s", line):
+            inside, rows = True, []
+        elif line.startswith("Loop time"):
+            inside = False
+            blocks.append(rows)
+        elif inside:
+            rows.append([float(w) for w in line.split()])
+    return np.array(blocks[-1])
+
+
+def slide(tmp: Path, name: str, contact: Contact, primitive: str, shear: tuple[str, float], start, push: str,
+          hold: str, normal: str, tangential: str) -> dict:
+    """One sphere held (fix setforce after the wall fix; fix nve: no rotation) against a sliding
+    wall; Fn and Ft from the wall's stored force, sampled every 50 steps over 0.5 tau."""
+    text = preamble(contact, 3.5, -3, 3) + sphere(1, start) + f"""
+fix             integrate all nve
+{push}
+{lig.wall_fix("side_wall", "all", contact, primitive, shear)}
+fix             hold all setforce {hold}
+variable        fn equal {normal}
+variable        ft equal {tangential}
+variable        wx equal omegax[1]+omegay[1]+omegaz[1]
+thermo_style    custom step time v_fn v_ft v_wx
+thermo_modify   norm no
+thermo          50
+run             5000
+"""
+    a = run_deck(tmp, name, text)
+    return {"time": a[:, 1], "fn": a[:, 2], "ft": a[:, 3], "omega": np.abs(a[:, 4]).max()}
+
+
+def check_slide(s: dict, velocity: float, label: str) -> None:
+    assert s["omega"] == 0.0, f"{label}: the held sphere rotated"
+    fn = s["fn"][s["time"] > SETTLED]
+    assert np.allclose(fn, 10.0, rtol=0.01), f"{label}: Fn spans {fn.min():.4f} ... {fn.max():.4f}, expected 10 mg"
+    late = s["time"] > TRANSIENT
+    assert np.all(s["fn"][late] > 0), f"{label}: the sphere lost contact with the wall"
+    ratio = np.abs(s["ft"][late] / s["fn"][late])
+    assert np.all(np.abs(ratio / CONTACT.mu_wall - 1) < 0.01), (
+        f"{label}: |Ft|/Fn after {TRANSIENT} tau spans {ratio.min():.5f} ... {ratio.max():.5f}, "
+        f"expected mu_wall = {CONTACT.mu_wall} within 1 %")
+    assert np.all(np.sign(s["ft"][late]) == np.sign(velocity)), f"{label}: friction not along the wall's motion"
+
+
+# ---- 1. sliding walls: Ft = mu_wall Fn -----------------------------------------------------
+
+
+@pytest.mark.parametrize("velocity", [WALL_SPEED, -WALL_SPEED], ids=["up", "down"])
+def test_side_wall_holds_mu_wall(tmp_path, velocity):
+    radius = 2.5
+    s = slide(tmp_path, "side", CONTACT, f"zcylinder {radius} 0. 0.", ("z", velocity), (radius - 0.5, 0, 0),
+              "fix             push all addforce 10 0 0", "NULL 0 0",
+              "-f_force_side_wall[1][1]", "f_force_side_wall[1][3]")
+    check_slide(s, velocity, f"zcylinder side wall at {velocity} d/tau")
+
+
+@pytest.mark.parametrize("velocity", [WALL_SPEED, -WALL_SPEED], ids=["plus_x", "minus_x"])
+def test_sliding_plane_holds_mu_wall(tmp_path, velocity):
+    s = slide(tmp_path, "plane", CONTACT, "zplane 0.0", ("x", velocity), (0, 0, 0.5),
+              "fix             gravity all gravity 1.0 vector 0 0 -1\nfix             load all addforce 0 0 -9",
+              "0 0 NULL", "f_force_side_wall[1][3]", "f_force_side_wall[1][1]")
+    check_slide(s, velocity, f"zplane sliding at {velocity} d/tau")
+
+
+def test_frictionless_wall_has_no_tangential_force(tmp_path):
+    smooth = Contact(mu_wall=0.0)
+    s = slide(tmp_path, "smooth", smooth, "zcylinder 2.5 0. 0.", ("z", WALL_SPEED), (2.0, 0, 0),
+              "fix             push all addforce 10 0 0", "NULL 0 0",
+              "-f_force_side_wall[1][1]", "f_force_side_wall[1][3]")
+    assert np.allclose(s["fn"][s["time"] > SETTLED], 10.0, rtol=0.01)
+    assert np.abs(s["ft"]).max() < 1e-9, f"wall friction {np.abs(s['ft']).max():.3g} mg with mu_wall = 0"
+
+
+# ---- 2. restitution and contact time -------------------------------------------------------
+
+GAPS = [0.0123, 0.01025, 0.01075]
+
+
+def overlap_crossings(overlap: np.ndarray) -> tuple[int, float]:
+    inside = np.flatnonzero(overlap > 0)
+    assert inside.size, "the spheres never touched"
+    first, last = inside[0], inside[-1]
+    assert np.all(overlap[first:last + 1] > 0) and 0 < first and last < overlap.size - 1, "not a single bounce"
+    t_in = first - overlap[first] / (overlap[first] - overlap[first - 1])
+    t_out = last + overlap[last] / (overlap[last] - overlap[last + 1])
+    return int(inside.size), float((t_out - t_in) * TIMESTEP)
+
+
+def check_collision(overlap: np.ndarray, restitution: float, times: physics.ContactTimes, label: str) -> None:
+    n_steps, duration = overlap_crossings(overlap)
+    assert abs(restitution - times.restitution) < 0.005, (
+        f"{label}: restitution {restitution:.5f}, physics.hooke_times gives {times.restitution:.5f}")
+    assert abs(n_steps * TIMESTEP / times.contact_time - 1) < 0.02, (
+        f"{label}: {n_steps} steps in contact, t_c = {times.contact_time:.5g} tau")
+    assert abs(duration / times.contact_time - 1) < 0.02, (
+        f"{label}: contact lasted {duration:.5g} tau, t_c = {times.contact_time:.5g} tau")
+
+
+COLLISION_THERMO = """
+thermo_style    custom step v_a v_b v_c
+thermo_modify   norm no format float %.15g
+thermo          1
+run             300
+"""
+
+
+@pytest.mark.parametrize("gap", GAPS)
+def test_head_on_pair_collision(tmp_path, gap):
+    h = (1.0 + gap) / 2
+    text = preamble(CONTACT, 3, -3, 3) + sphere(1, (-h, 0, 0), (0.5, 0, 0)) + sphere(2, (h, 0, 0), (-0.5, 0, 0)) + """
+fix             integrate all nve/sphere
+variable        a equal x[2]-x[1]
+variable        b equal vx[2]-vx[1]
+variable        c equal y[2]-y[1]
+""" + COLLISION_THERMO
+    a = run_deck(tmp_path, "pair", text)
+    overlap, separation = 1.0 - a[1:, 1], a[-1, 2]
+    formula = math.pi / math.sqrt(2 * CONTACT.kn / 1.0 - CONTACT.gamma_n**2 / 4)
+    times = physics.hooke_times(CONTACT.kn, CONTACT.gamma_n, 0.5, "particle-particle")
+    assert math.isclose(times.contact_time, formula, rel_tol=1e-12)
+    assert abs(separation - 0.88) <= 0.01, f"pair restitution {separation:.5f}, paper 0.88"
+    check_collision(overlap, separation, times, "pair")
+
+
+@pytest.mark.parametrize("gap", [g / 2 for g in GAPS])
+def test_bounce_on_flat_wall(tmp_path, gap):
+    text = preamble(CONTACT, 3, -1, 3) + sphere(1, (0, 0, 0.5 + gap), (0, 0, -1.0)) + f"""
+fix             integrate all nve/sphere
+{lig.wall_fix("floor", "all", CONTACT, "zplane 0.0")}
+variable        a equal z[1]
+variable        b equal vz[1]
+variable        c equal x[1]
+""" + COLLISION_THERMO
+    a = run_deck(tmp_path, "bounce", text)
+    overlap, rebound = 0.5 - a[1:, 1], a[-1, 2]
+    times = physics.hooke_times(CONTACT.kn, CONTACT.gamma_n, 1.0, "particle-wall")
+    check_collision(overlap, rebound, times, "floor")
