@@ -96,3 +96,46 @@ def test_resources_from_a_profile_with_command_line_overrides(campaign_file, tmp
     bad.write_text("queue: x\n")
     proc = granwall("submit", campaign_file, "--scheduler", "slurm", "--dry-run", "--profile", bad, check=False)
     assert proc.returncode == 2 and "unknown keys ['queue']" in proc.stderr
+
+
+@pytest.mark.slurm
+def test_profile_with_setup_lines_through_a_real_slurm(slurm, campaign_file, tmp_path):
+    """A cluster profile's setup lines run in each job, in order, before its command."""
+    out = tmp_path / "out"
+    profile = tmp_path / "cluster.yaml"
+    profile.write_text(yaml.safe_dump({
+        "partition": slurm.partition, "walltime": "00:10:00", "ranks": 1,
+        "setup": ["export GW_SETUP_MARK=from-profile",
+                  "printf '%s %s\\n' \"$GW_SETUP_MARK\" \"$SLURM_JOB_ID\" > setup.mark"]}))
+    proc = granwall("submit", campaign_file, "-o", out, "--scheduler", "slurm", "--profile", profile,
+                    env=slurm.env)
+    assert proc.stderr.count("submitted") == 3, proc.stderr
+    folders = sorted(p.parent.name for p in out.glob("*/manifest.json"))
+    manifests = wait_done(out, folders)
+    assert {m["status"] for m in manifests.values()} == {"done"}, {f: m.get("error") for f, m in manifests.items()}
+    for folder in folders:
+        job = json.loads((out / folder / "job.json").read_text())
+        assert (out / folder / "setup.mark").read_text() == f"from-profile {job['job_id']}\n"
+        script = (out / folder / "job.slurm.sh").read_text().splitlines()
+        assert script.index("export GW_SETUP_MARK=from-profile") < script.index("set -u") < len(script) - 1
+    again = granwall("submit", campaign_file, "-o", out, "--scheduler", "slurm", "--profile", profile,
+                     env=slurm.env)
+    assert "nothing to submit" in again.stderr and "submitted" not in again.stderr
+
+
+def test_dry_run_job_names_keep_the_sign_and_walltime_follows_the_estimate(campaign_file, tmp_path):
+    proc = granwall("submit", campaign_file, "-o", tmp_path / "out", "--scheduler", "slurm", "--dry-run",
+                    "--ranks", "1")
+    names = [line.split("=", 1)[1] for line in proc.stdout.splitlines() if line.startswith("#SBATCH --job-name=")]
+    assert any("v+0.1" in n for n in names) and any("v-0.1" in n for n in names), names
+    times = {line for line in proc.stdout.splitlines() if line.startswith("#SBATCH --time=")}
+    assert times and "#SBATCH --time=24:00:00" not in times  # each job asks for its estimate, not a day
+
+
+def test_bad_setup_line_is_refused_before_anything_is_written(campaign_file, tmp_path):
+    profile = tmp_path / "bad.yaml"
+    profile.write_text(yaml.safe_dump({"setup": ["module load lammps\nrm -rf ~"]}))
+    out = tmp_path / "out"
+    proc = granwall("submit", campaign_file, "-o", out, "--scheduler", "slurm", "--profile", profile, check=False)
+    assert proc.returncode == 2 and "setup[0]" in proc.stderr and "one line only" in proc.stderr
+    assert not list(out.glob("*/job.slurm.sh"))

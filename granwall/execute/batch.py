@@ -2,19 +2,25 @@
 
 Each job calls ``python -m granwall exec FOLDER`` with the environment that submitted it, so
 the same granwall and LAMMPS run on the compute node; ``--lmp`` and ``--launcher`` swap in a
-cluster's own LAMMPS build and its MPI launcher (e.g. srun). Job ids land in the manifests,
-where ``granwall status`` finds them.
+cluster's own LAMMPS build and its MPI launcher (e.g. srun). A profile's ``setup`` lines
+(``module load ...``, ``source .../activate``) run as shell before the command. Without a
+walltime each job asks for granwall's estimate of its own run (granwall.model.plan) with a
+margin. Job ids land in the manifests, where ``granwall status`` finds them.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
 from granwall.execute import scheduler as sched
+from granwall.model import plan
 from granwall.model.campaign import Campaign
-from granwall.execute.pipeline import locked, prepare_all, status_of
-from granwall.execute.runner import write_json
+from granwall.model.schema import split_protocol
+from granwall.execute.pipeline import prepare_all
+from granwall.runfolder import Outdir, RunFolder
+from granwall.runfolder.files import JOB, write_json
 
 
 def exec_command(folder: Path, tasks: int, cpus: int, launcher: str | None, lmp: str | None) -> list[str]:
@@ -27,9 +33,20 @@ def exec_command(folder: Path, tasks: int, cpus: int, launcher: str | None, lmp:
     return argv
 
 
+def job_walltime(run, kind: str, resources: sched.Resources, given: str | None) -> sched.Resources:
+    """``resources`` with the walltime ``given``, else the estimate of the run's ``kind`` part."""
+    if given:
+        return dataclasses.replace(resources, walltime=given)
+    packing, motion = split_protocol(run.scene)
+    seconds = plan.walltime_seconds(run.scene, packing if kind == "packing" else motion,
+                                    resources.tasks * resources.cpus_per_task)
+    return dataclasses.replace(resources, walltime=sched.walltime_text(seconds))
+
+
 def plan_jobs(campaign: Campaign, outdir: Path, resources: sched.Resources, launcher: str | None,
-              lmp: str | None) -> list[sched.Job]:
-    """Jobs for every unfinished run folder, packings first, each motion ``after`` its packing."""
+              lmp: str | None, walltime: str | None = None, setup: tuple[str, ...] = ()) -> list[sched.Job]:
+    """Jobs for every unfinished run folder, packings first, each motion ``after`` its packing;
+    ``walltime`` None: each job's own estimate."""
     jobs: dict[str, sched.Job] = {}
     for run in campaign.runs:
         folders = [("packing", outdir / run.packing_folder)]
@@ -38,35 +55,57 @@ def plan_jobs(campaign: Campaign, outdir: Path, resources: sched.Resources, laun
         packing_job = None
         for kind, folder in folders:
             name = sched.sanitize_name(f"{campaign.name}.{folder.name}")
-            if status_of(folder) == "done":
+            if RunFolder(folder).state() == "done":
                 continue
             after = (packing_job,) if kind == "motion" and packing_job else ()
             command = exec_command(folder, resources.tasks, resources.cpus_per_task, launcher, lmp)
-            jobs.setdefault(name, sched.Job(name, folder, command, after=after, resources=resources))
+            jobs.setdefault(name, sched.Job(name, folder, command, after=after, setup=setup,
+                                            resources=job_walltime(run, kind, resources, walltime)))
             if kind == "packing":
                 packing_job = name
     return list(jobs.values())
 
 
 def submit_campaign(campaign: Campaign, outdir: Path, scheduler: str, dry_run: bool, console=None,
-                    nodes=1, tasks=1, cpus_per_task=1, walltime="24:00:00", partition=None, account=None,
-                    launcher=None, lmp_exe=None) -> list[sched.Submitted]:
-    """Prepare the run folders and submit them; ``dry_run`` prints the scripts and writes nothing."""
-    resources = sched.Resources(nodes=nodes, tasks=tasks, cpus_per_task=cpus_per_task, walltime=walltime,
+                    nodes=1, tasks=1, cpus_per_task=1, walltime=None, partition=None, account=None,
+                    launcher=None, lmp_exe=None, setup=()) -> list[sched.Submitted]:
+    """Prepare the run folders and submit them; ``dry_run`` prints the scripts and writes nothing.
+
+    ``walltime`` None: each job asks for its own estimate (plan.walltime_seconds). Nothing left
+    to do (every run done): says so and submits nothing.
+    """
+    setup = sched.validate_setup(setup or [])
+    if walltime is not None:
+        sched.Resources(walltime=walltime)  # a bad walltime is refused before anything is written
+    resources = sched.Resources(nodes=nodes, tasks=tasks, cpus_per_task=cpus_per_task,
                                 partition=partition, account=account)
     if dry_run:
-        submitted = sched.submit(plan_jobs(campaign, outdir, resources, launcher, lmp_exe), scheduler, dry_run=True)
+        jobs = plan_jobs(campaign, outdir, resources, launcher, lmp_exe, walltime, setup)
+        if not jobs:
+            _nothing_left(console, outdir)
+        submitted = sched.submit(jobs, scheduler, dry_run=True)
         for s in submitted:
             print(f"# ---- {s.script_path}\n{s.script_text}")
         return submitted
-    with locked(outdir):
+    with Outdir(outdir).lock():
         prepare_all(campaign, outdir)
-        jobs = plan_jobs(campaign, outdir, resources, launcher, lmp_exe)
+        jobs = plan_jobs(campaign, outdir, resources, launcher, lmp_exe, walltime, setup)
+        if not jobs:
+            _nothing_left(console, outdir)
         submitted = sched.submit(jobs, scheduler)
         for job, s in zip(jobs, submitted):
             # job.json, not the manifest: the job itself may be writing its manifest already
-            write_json(job.workdir / "job.json", {"job_id": s.job_id, "scheduler": scheduler,
+            write_json(job.workdir / JOB, {"job_id": s.job_id, "scheduler": scheduler,
                                                   "script": s.script_path.name, "after": list(job.after)})
             if console:
                 console.print(f"submitted {s.name}: job {s.job_id}", highlight=False)
     return submitted
+
+
+def _nothing_left(console, outdir: Path) -> None:
+    """Say that every run under ``outdir`` is done (nothing is submitted)."""
+    message = f"nothing to submit: every run in {outdir} is done"
+    if console:
+        console.print(message, highlight=False)
+    else:
+        print(message)

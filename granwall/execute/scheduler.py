@@ -15,7 +15,11 @@ Safety rules the templates keep:
 * values placed in scheduler directives (job names, partitions, accounts,
   memory, dependency ids) are validated against strict patterns, because
   directive lines are parsed by the scheduler, not by bash;
-* scripts are written atomically (temporary file + :func:`os.replace`).
+* scripts are written atomically (temporary file + :func:`os.replace`);
+* a job's ``setup`` lines (``module load ...``, ``source venv/bin/activate``: the user's own
+  lines for their own job script, from the submit profile) are the one exception: they run
+  as shell, verbatim, before the command, and are only checked to be single-line text
+  without NUL or control characters (:func:`validate_setup`).
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ __all__ = [
     "Submitted",
     "sanitize_name",
     "validate_name",
+    "validate_setup",
     "script_name",
     "render_script",
     "write_script",
@@ -53,7 +58,8 @@ __all__ = [
 
 STATES = ("pending", "running", "done", "failed", "unknown")
 
-_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,127}")
+_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,127}")
+_CONTROL_RE = re.compile(r"[\x00-\x08\x0a-\x1f\x7f]")  # tab allowed; newline, CR, NUL ... not
 _ENV_KEY_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _WALLTIME_RE = re.compile(r"(?:(\d+)-)?(\d+):(\d\d):(\d\d)")
 _MEMORY_RE = re.compile(r"(\d+)([KMGT]?)B?", re.IGNORECASE)
@@ -71,12 +77,13 @@ _LOCAL_IDS = itertools.count(1)
 
 
 def sanitize_name(text: str) -> str:
-    """Turn free text into a valid job name: ``[A-Za-z0-9_.-]``, starting alphanumeric.
+    """Turn free text into a valid job name: ``[A-Za-z0-9_.+-]``, starting alphanumeric
+    (``+`` and ``-`` stay, so that a wall velocity's sign survives in ``v+0.1`` / ``v-0.1``).
 
     Other characters become ``_``; an empty or non-alphanumeric start gets a
     ``j`` prefix; the result is cut to 128 characters.
     """
-    name = re.sub(r"[^A-Za-z0-9_.-]", "_", str(text))
+    name = re.sub(r"[^A-Za-z0-9_.+-]", "_", str(text))
     if not name or not name[0].isalnum():
         name = "j" + name
     return name[:128]
@@ -86,10 +93,33 @@ def validate_name(name: str) -> str:
     """Return ``name`` if it is a valid job name, else raise :class:`ValueError`."""
     if not isinstance(name, str) or not _NAME_RE.fullmatch(name):
         raise ValueError(
-            f"invalid job name {name!r}: use 1-128 characters from [A-Za-z0-9_.-], "
+            f"invalid job name {name!r}: use 1-128 characters from [A-Za-z0-9_.+-], "
             "starting with a letter or digit (see sanitize_name)"
         )
     return name
+
+
+def validate_setup(lines) -> tuple[str, ...]:
+    """``lines`` (a list of shell lines for the job script) as a tuple, else :class:`ValueError`.
+
+    Each must be a non-empty single-line string without NUL or other control characters (a
+    tab is fine); what it says is the user's business: it runs as shell in their own job.
+    """
+    if isinstance(lines, (str, bytes)) or not isinstance(lines, (list, tuple)):
+        raise ValueError(f"invalid setup {lines!r}: expected a list of shell lines, e.g. ['module load lammps']")
+    for i, line in enumerate(lines):
+        if not isinstance(line, str) or not line.strip():
+            raise ValueError(f"invalid setup[{i}] {line!r}: expected a non-empty line of shell text")
+        if _CONTROL_RE.search(line):
+            raise ValueError(f"invalid setup[{i}] {line!r}: one line only, without NUL or control characters")
+    return tuple(lines)
+
+
+def walltime_text(seconds: float) -> str:
+    """``seconds`` rounded up to whole minutes as ``HH:MM:SS`` or ``D-HH:MM:SS``."""
+    minutes = max(1, math.ceil(seconds / 60))
+    days, hours, mins = minutes // 1440, minutes // 60 % 24, minutes % 60
+    return f"{days}-{hours:02d}:{mins:02d}:00" if days else f"{hours:02d}:{mins:02d}:00"
 
 
 def _walltime_seconds(walltime: str) -> int:
@@ -162,7 +192,10 @@ class Resources:
 
 @dataclass(frozen=True)
 class Job:
-    """One batch job: run ``command`` (argv) in ``workdir`` after the jobs named in ``after``."""
+    """One batch job: run ``command`` (argv) in ``workdir`` after the jobs named in ``after``.
+
+    ``setup`` lines run as shell, verbatim, just before the command (see :func:`validate_setup`).
+    """
 
     name: str
     workdir: Path
@@ -170,9 +203,11 @@ class Job:
     after: tuple[str, ...] = ()
     resources: Resources = Resources()
     env: dict[str, str] = field(default_factory=dict)
+    setup: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         validate_name(self.name)
+        object.__setattr__(self, "setup", validate_setup(self.setup))
         object.__setattr__(self, "workdir", Path(self.workdir))
         if isinstance(self.command, (str, bytes)) or not self.command:
             raise ValueError(f"job {self.name}: command must be a non-empty argv list, not {self.command!r}")
@@ -253,7 +288,8 @@ def _pbs_walltime(walltime: str) -> str:
 def _pbs_directives(job: Job, deps: list[str]) -> list[str]:
     """``#PBS`` lines for ``job`` (PBS Pro ``select`` syntax)."""
     res, wd = job.resources, job.workdir.absolute()
-    pbs_name = job.name if job.name[0].isalpha() else "j" + job.name  # PBS: must start alphabetic
+    pbs_name = job.name.replace("+", "p")  # PBS names: alphanumeric, '_', '.', '-'
+    pbs_name = pbs_name if pbs_name[0].isalpha() else "j" + pbs_name  # and an alphabetic start
     chunk = (
         f"select={res.nodes}:ncpus={res.tasks_per_node * res.cpus_per_task}"
         f":mpiprocs={res.tasks_per_node}"
@@ -325,13 +361,18 @@ _DIRECTIVES = {
 
 
 def _body(job: Job) -> list[str]:
-    """Shell part of the script: strict mode, cd, exports, the command (all quoted)."""
+    """Shell part of the script: strict mode, cd, exports, setup lines, the command (all quoted
+    but the setup lines, which are the user's own shell)."""
     lines = [
         "# Written by granwall.execute.scheduler; re-render rather than edit.",
         "set -euo pipefail",
         f"cd -- {shlex.quote(str(job.workdir.absolute()))}",
     ]
     lines += [f"export {key}={shlex.quote(value)}" for key, value in job.env.items()]
+    if job.setup:
+        # module and activate scripts read unset variables: -u is off while they run; a failing line stops the job
+        lines += ["# ---- setup (the submit profile's lines, run as they are) ----", "set +u", *job.setup, "set -u",
+                  "# ---- the run ----"]
     lines.append(" ".join(shlex.quote(arg) for arg in job.command))
     return lines
 

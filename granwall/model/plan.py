@@ -42,6 +42,21 @@ def core_seconds(scene: Scene, stages) -> float:
     return sum(stage_time(scene, s) / scene.timestep for s in stages) * atoms / ATOM_STEPS_PER_SECOND
 
 
+#: Walltime asked of a batch job: the estimate (quiescence stages at their cap) x this, plus a
+#: fixed allowance (s) for start-up, restart files and samples; parallel runs count at this
+#: efficiency per core (benchmarks/README.md: 2 ranks gave 1.4-1.7x on 2 cores).
+WALLTIME_MARGIN = 1.5
+WALLTIME_ALLOWANCE = 600.0
+PARALLEL_EFFICIENCY = 0.6
+
+
+def walltime_seconds(scene: Scene, stages, cores: int = 1, throughput: float = ATOM_STEPS_PER_SECOND) -> float:
+    """Seconds a batch job running ``stages`` of ``scene`` on ``cores`` (ranks x threads) asks for."""
+    speedup = 1.0 if cores <= 1 else cores * PARALLEL_EFFICIENCY
+    seconds = core_seconds(scene, stages) * ATOM_STEPS_PER_SECOND / throughput / speedup
+    return seconds * WALLTIME_MARGIN + WALLTIME_ALLOWANCE
+
+
 #: An impact overlapping more than this fraction of d is a sign of contacts too soft for the pour.
 MAX_IMPACT_OVERLAP = 0.05
 
