@@ -13,6 +13,7 @@ from rich.markup import escape
 from granwall import __version__
 from granwall.model.campaign import CampaignError, load
 from granwall.execute.runner import RunError
+from granwall.runfolder import RunFolderError
 
 console = Console(stderr=True)
 
@@ -90,30 +91,37 @@ def render(campaign, output):
     Each deck runs by hand with `lmp -in packing.in` (then `lmp -in motion.in` in the
     motion folder).
     """
-    from granwall.execute.pipeline import locked, prepare_all
+    from granwall.execute.pipeline import prepare_all
     from granwall.model.plan import describe
+    from granwall.runfolder import Outdir
 
     camp = _load(campaign)
     outdir = _outdir(camp, output)
     click.echo(describe(camp))
     try:
-        with locked(outdir):
+        with Outdir(outdir).lock():
             pairs = prepare_all(camp, outdir)
-    except CampaignError as exc:
+    except (CampaignError, RunFolderError) as exc:
         _fail(exc)
     for packing, motion in pairs:
-        console.print(f"  {packing / 'packing.in'}" + (f"\n  {motion / 'motion.in'}" if motion else ""))
+        console.print(f"  {packing.file('packing.in')}" + (f"\n  {motion.file('motion.in')}" if motion else ""))
 
 
 @main.command()
 @click.argument("campaign", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="output folder [runs/<name>]")
 @click.option("-j", "--jobs", default=1, show_default=True, help="independent runs in parallel")
-@click.option("--mpi", default=1, show_default=True, help="MPI ranks per run (mpirun -np K lmp)")
-@click.option("--omp", default=1, show_default=True, help="OpenMP threads per rank (-sf omp)")
+@click.option("--ranks", "--mpi", "mpi", default=1, show_default=True, help="MPI ranks per run (mpirun -np K lmp)")
+@click.option("--threads", "--omp", "omp", default=1, show_default=True, help="OpenMP threads per rank (-sf omp)")
 @click.option("--dry-run", is_flag=True, help="validate and show the plan; write and run nothing")
 @click.option("--resume", is_flag=True, help="continue interrupted runs from their last checkpoint")
-def run(campaign, output, jobs, mpi, omp, dry_run, resume):
+@click.option("--stale", type=click.Choice(["refuse", "rerun", "keep"]), default="refuse", show_default=True,
+              help="finished runs whose deck, parameters or versions changed: refuse to go on, rerun them "
+                   "(their outputs move to previous-*/), or keep their results")
+@click.option("--force-outdir", is_flag=True, help="write into an outdir that belongs to another campaign")
+@click.option("--launcher", default=None, help="MPI launcher for --ranks > 1 (e.g. srun) [the wheel's mpirun]")
+@click.option("--lmp", "lmp_exe", default=None, help="LAMMPS executable [the wheel's lmp for --ranks > 1]")
+def run(campaign, output, jobs, mpi, omp, dry_run, resume, stale, force_outdir, launcher, lmp_exe):
     """Run every unfinished run of CAMPAIGN; finished runs are skipped.
 
     The fill and settle stages run once per distinct packing; every wall-motion run starts
@@ -131,8 +139,9 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume):
     try:
         with RunProgress(console) as bar:
             outcome = run_campaign(camp, outdir, jobs=jobs, mpi=mpi, omp=omp, on_progress=bar.update,
-                                   resume=resume)
-    except CampaignError as exc:
+                                   resume=resume, stale=stale, force_outdir=force_outdir,
+                                   launcher=launcher, lmp=lmp_exe)
+    except (CampaignError, RunFolderError) as exc:
         _fail(exc)
     console.print(f"{outdir}: {len(outcome.done)} done, {len(outcome.skipped)} already done, "
                   f"{len(outcome.failed)} failed", highlight=False)
@@ -143,20 +152,23 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume):
 
 @main.command("exec")
 @click.argument("folder", type=click.Path(file_okay=False, exists=True))
-@click.option("--mpi", default=1, show_default=True, help="MPI ranks")
-@click.option("--omp", default=1, show_default=True, help="OpenMP threads per rank")
-@click.option("--launcher", default=None, help="MPI launcher for --mpi > 1 (e.g. srun) [the wheel's mpirun]")
-@click.option("--lmp", "lmp_exe", default=None, help="LAMMPS executable for --mpi > 1 [the wheel's lmp]")
+@click.option("--ranks", "--mpi", "mpi", default=1, show_default=True, help="MPI ranks")
+@click.option("--threads", "--omp", "omp", default=1, show_default=True, help="OpenMP threads per rank")
+@click.option("--launcher", default=None, help="MPI launcher for --ranks > 1 (e.g. srun) [the wheel's mpirun]")
+@click.option("--lmp", "lmp_exe", default=None, help="LAMMPS executable for --ranks > 1 [the wheel's lmp]")
 @click.option("--resume", is_flag=True, help="continue from the folder's last checkpoint if it has one")
 def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
     """Run one prepared run FOLDER (what batch jobs call, with --resume)."""
     from granwall.execute.pipeline import start
+    from granwall.runfolder import RunFolder
 
     try:
-        manifest = start(Path(folder), mpi, omp, None, resume, launcher=launcher, lmp=lmp_exe)
+        manifest = start(RunFolder(folder), mpi, omp, None, resume, launcher=launcher, lmp=lmp_exe)
     except RunError as exc:
         _fail(exc, 1)
-    console.print(f"{folder}: {manifest['status']} in {manifest['wall_seconds']} s", highlight=False)
+    except RunFolderError as exc:
+        _fail(exc)
+    console.print(f"{folder}: {manifest.status} in {manifest.wall_seconds} s", highlight=False)
 
 
 @main.command()
@@ -181,11 +193,17 @@ def analyze(outdir, output):
 
     outdir = _existing_folder(outdir)
     check_outdir(Path(output) if output else outdir / "analysis", create=False)
-    folder = run_analysis(Path(outdir), Path(output) if output else None)
+    try:
+        folder = run_analysis(Path(outdir), Path(output) if output else None)
+    except RunFolderError as exc:
+        _fail(exc)
     click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md)")
 
 
-RESOURCE_KEYS = ("nodes", "tasks", "cpus_per_task", "walltime", "partition", "account", "launcher", "lmp_exe")
+RESOURCE_KEYS = ("nodes", "tasks", "cpus_per_task", "walltime", "partition", "account", "launcher", "lmp_exe",
+                 "setup")
+#: profile keys named like the command-line options (ranks, threads, lmp) stand for these
+PROFILE_ALIASES = {"ranks": "tasks", "threads": "cpus_per_task", "lmp": "lmp_exe"}
 
 
 def _profile(path: str | None) -> dict:
@@ -200,9 +218,13 @@ def _profile(path: str | None) -> dict:
         data = yamlsafe.load_yaml(yamlsafe.read_text(Path(path))) or {}
     except yaml.YAMLError as exc:
         _fail(f"{path}: not valid YAML: {yamlsafe.one_line(exc)}")
+    if not isinstance(data, dict):
+        raise click.BadParameter(f"{path}: expected a mapping of resources ({', '.join(RESOURCE_KEYS)})")
+    data = {PROFILE_ALIASES.get(k, k): v for k, v in data.items()}
     unknown = sorted(set(data) - set(RESOURCE_KEYS))
-    if not isinstance(data, dict) or unknown:
-        raise click.BadParameter(f"{path}: unknown keys {unknown}; allowed: {', '.join(RESOURCE_KEYS)}")
+    if unknown:
+        raise click.BadParameter(f"{path}: unknown keys {unknown}; allowed: {', '.join(RESOURCE_KEYS)} "
+                                 f"(or {', '.join(PROFILE_ALIASES)})")
     return data
 
 
@@ -212,11 +234,12 @@ def _profile(path: str | None) -> dict:
 @click.option("--scheduler", type=click.Choice(["slurm", "pbs", "lsf", "local"]), required=True)
 @click.option("--dry-run", is_flag=True, help="print the job scripts, submit nothing")
 @click.option("--profile", type=click.Path(dir_okay=False, exists=True),
-              help="YAML file of resources (the keys below); options given here override it")
+              help="YAML file of resources (the keys below, and 'setup': a list of shell lines such as "
+                   "'module load lammps' run verbatim in each job before its command); options given here override it")
 @click.option("--nodes", type=int, help="nodes per job [1]")
-@click.option("--tasks", type=int, help="MPI ranks per run [1]")
-@click.option("--cpus-per-task", type=int, help="OpenMP threads per rank [1]")
-@click.option("--walltime", help="HH:MM:SS or D-HH:MM:SS [24:00:00]")
+@click.option("--ranks", "--tasks", "tasks", type=int, help="MPI ranks per run [1]")
+@click.option("--threads", "--cpus-per-task", "cpus_per_task", type=int, help="OpenMP threads per rank [1]")
+@click.option("--walltime", help="HH:MM:SS or D-HH:MM:SS [each job's own estimate x 1.5 + 10 min]")
 @click.option("--partition", default=None, help="partition / queue")
 @click.option("--account", default=None, help="account to charge")
 @click.option("--launcher", default=None, help="MPI launcher inside the job (mpirun, srun) [the wheel's mpirun]")

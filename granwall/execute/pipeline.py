@@ -36,9 +36,24 @@ class Outcome:
 
 def check_engine(campaign: Campaign) -> None:
     """Refuse a scene the installed LAMMPS cannot run as asked (before anything is written)."""
+    if any(getattr(r.scene, "engine", "lammps") == "liggghts" for r in campaign.runs):
+        from granwall.execute import liggghts_engine
+
+        usable, why = liggghts_engine.available()
+        if not usable:
+            raise CampaignError(f"engine = 'liggghts': {why}")
     if any(r.scene.container.backend == "zcylinder" for r in campaign.runs) and not engine.info()["has_zcylinder"]:
         raise CampaignError(f"container.wall_backend = 'zcylinder': LAMMPS {engine.info()['version']} has no "
                             "zcylinder wall style; use 'region' (or 'auto')")
+
+
+def engine_version(scene) -> str:
+    """The version of the engine ``scene``'s decks run on: the LAMMPS module's, or LIGGGHTS' ("liggghts 3.8.0")."""
+    if getattr(scene, "engine", "lammps") == "liggghts":
+        from granwall.execute import liggghts_engine
+
+        return f"liggghts {liggghts_engine.info()['version_number']}"
+    return str(engine.info()["version"])
 
 
 def render_run(run: StatePoint, kind: str, packing: Identity | None = None) -> tuple[render.Deck, Identity]:
@@ -47,7 +62,7 @@ def render_run(run: StatePoint, kind: str, packing: Identity | None = None) -> t
     key = run.packing_hash if kind == "packing" else run.hash
     restart = None if kind == "packing" else f"../{run.packing_folder}/{render.FINAL_RESTART}"
     deck = render.render_deck(run.scene, kind, {"name": folder, "hash": key}, restart=restart)
-    ident = identity(run.scene.model_dump(mode="json"), deck.text, __version__, str(engine.info()["version"]),
+    ident = identity(run.scene.model_dump(mode="json"), deck.text, __version__, engine_version(run.scene),
                      packing.key if packing else None)
     return deck, ident
 
@@ -162,8 +177,9 @@ def start(folder: RunFolder, mpi: int, omp: int, on_progress, resume: bool, **la
 
 def run_campaign(campaign: Campaign, outdir: Path, jobs: int = 1, mpi: int = 1, omp: int = 1,
                  on_progress: Callable[[str, object], None] | None = None, resume: bool = False,
-                 stale: StalePolicy = "refuse", force_outdir: bool = False) -> Outcome:
-    """Run every unfinished run of ``campaign`` under ``outdir``."""
+                 stale: StalePolicy = "refuse", force_outdir: bool = False, **launch) -> Outcome:
+    """Run every unfinished run of ``campaign`` under ``outdir``; ``launch``: ``launcher`` and
+    ``lmp`` (an MPI launcher and a LAMMPS executable) for runner.execute."""
     outcome = Outcome()
     with Outdir(outdir).lock():
         pairs = prepare_all(campaign, outdir, stale, force_outdir)
@@ -171,15 +187,17 @@ def run_campaign(campaign: Campaign, outdir: Path, jobs: int = 1, mpi: int = 1, 
             packings: dict[Path, Future] = {}
             for packing, _ in pairs:
                 if packing.path not in packings:
-                    packings[packing.path] = pool.submit(_one, packing, mpi, omp, on_progress, outcome, resume)
-            motions = [pool.submit(_after, packings[p.path], m, mpi, omp, on_progress, outcome, resume)
+                    packings[packing.path] = pool.submit(_one, packing, mpi, omp, on_progress, outcome, resume,
+                                                         launch)
+            motions = [pool.submit(_after, packings[p.path], m, mpi, omp, on_progress, outcome, resume, launch)
                        for p, m in pairs if m is not None]
             for future in [*packings.values(), *motions]:
                 future.result()
     return outcome
 
 
-def _one(folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome, resume: bool) -> bool:
+def _one(folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome, resume: bool,
+         launch: dict) -> bool:
     state = folder.state()
     if state == "done":
         outcome.skipped.append(folder.name)
@@ -188,7 +206,7 @@ def _one(folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome, r
         outcome.failed[folder.name] = state
         return False
     try:
-        start(folder, mpi, omp, (lambda s: on_progress(folder.name, s)) if on_progress else None, resume)
+        start(folder, mpi, omp, (lambda s: on_progress(folder.name, s)) if on_progress else None, resume, **launch)
     except (RunError, RunFolderError) as exc:
         outcome.failed[folder.name] = str(exc)
         return False
@@ -197,8 +215,8 @@ def _one(folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome, r
 
 
 def _after(packing: Future, folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome,
-           resume: bool) -> bool:
+           resume: bool, launch: dict) -> bool:
     if not packing.result():
         outcome.failed[folder.name] = "not run: its packing run failed"
         return False
-    return _one(folder, mpi, omp, on_progress, outcome, resume)
+    return _one(folder, mpi, omp, on_progress, outcome, resume, launch)
