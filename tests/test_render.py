@@ -49,7 +49,8 @@ def test_frictionless_grains_have_no_tangential_history():
 def test_unobserved_quantities_are_not_computed():
     packing, motion = decks(scene(observe={"profiles": None, "contacts": None, "snapshots": False}))
     for text in (packing, motion):
-        body = "\n".join(commands(text))
+        # the floor's contacts are always kept: every manifest reports the floor load and contact count
+        body = "\n".join(c for c in commands(text) if not c.startswith("fix             floor "))
         assert "stress/atom" not in body and "pair/local" not in body and "chunk/atom" not in body
         assert " contacts" not in body and "dump " not in body and "ave/time" not in body
 

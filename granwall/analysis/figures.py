@@ -1,7 +1,9 @@
 """Figures in the style of Landry & Grest, PRE 69, 031303: Fig. 1 (snapshot), Figs. 2-5, 7
 (sigma_zz profiles, mg/d^2, against height z, d), Fig. 6 (Janssen length and kappa against wall
 velocity), Figs. 8-9 (dz histograms and r-z maps), Fig. 10 (zeta distributions), plus the force
-balance and the pile height over the wall movement. Each function saves PNG and PDF.
+balance, the pile height over the wall movement and, for downward moves, the stress near the
+base against travel and time (log axes: it grows by orders of magnitude, and never shares axes
+with upward moves or the original packing). Each function saves PNG and PDF.
 """
 
 from __future__ import annotations
@@ -184,4 +186,47 @@ def series_figure(rows: list[dict], stem: Path) -> list[Path]:
     axes[2].set_ylabel(r"packing fraction $\phi$")
     axes[2].set_xlabel(r"wall travel $|\Delta z|$ ($d$)")
     axes[0].legend(fontsize=7)
+    return save(fig, stem)
+
+
+def downward_figure(series: list[dict], ends: list[dict], stem: Path) -> list[Path]:
+    """Fig. 7 companion for downward moves: sigma_zz near the base (mean over the bottom slabs,
+    mg/d^2) and the base load / weight against the wall travel |Delta z| (d) and the time since
+    the wall started (tau), on log axes, one line per run (its series during the move); after
+    the relaxation each run's value is an open marker at its final travel. The hydrostatic
+    stress N m g / pi R^2 (dotted) is the most a pile at rest exerts on its base.
+    series rows: {label, travel, time_since_move, sigma_bottom, sigma_hydrostatic, base_fraction};
+    ends rows: {label, travel, sigma_bottom, base_fraction} (after the relaxation)."""
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(13, 4.2))
+    colours = {}
+    for label in dict.fromkeys(r["label"] for r in series):
+        sel = [r for r in series if r["label"] == label and abs(r["travel"]) > 0]
+        if not sel:
+            continue
+        x = [abs(r["travel"]) for r in sel]
+        line, = a1.plot(x, [r["sigma_bottom"] for r in sel], "-", lw=1, label=label)
+        colours[label] = line.get_color()
+        a2.plot([r["time_since_move"] for r in sel], [r["sigma_bottom"] for r in sel], "-", lw=1,
+                color=line.get_color())
+        a3.plot(x, [r["base_fraction"] for r in sel], "-", lw=1, color=line.get_color())
+    for r in ends:
+        colour = colours.get(r["label"], "k")
+        a1.plot(abs(r["travel"]), r["sigma_bottom"], "o", mfc="none", color=colour)
+        a3.plot(abs(r["travel"]), r["base_fraction"], "o", mfc="none", color=colour)
+    hydro = [r["sigma_hydrostatic"] for r in series if np.isfinite(r.get("sigma_hydrostatic", np.nan))]
+    for ax in (a1, a2):
+        if hydro:
+            ax.axhline(hydro[0], ls=":", color="0.4", label="hydrostatic $Nmg/\\pi R^2$")
+        ax.set_yscale("log")
+        ax.set_ylabel(r"$\sigma_{zz}$ in the bottom 3 $d$ ($mg/d^2$)")
+    a3.axhline(1.0, ls=":", color="0.4")
+    a3.set_yscale("log")
+    a3.set_ylabel("base load / weight")
+    for ax in (a1, a3):
+        ax.set_xscale("log")
+        ax.set_xlabel(r"wall travel $|\Delta z|$ ($d$)")
+    a2.set_xscale("log")
+    a2.set_xlabel(r"time since the wall started ($\tau$)")
+    a1.set_title("during the move (lines), after relaxation (open)", fontsize=9)
+    a1.legend(fontsize=6)
     return save(fig, stem)

@@ -112,16 +112,97 @@ def closure(profile: pd.DataFrame, setup: Setup, z0: float, bottom: float = 1.0,
 
 
 def loads(profile: pd.DataFrame, setup: Setup, thermo: dict | None = None) -> dict:
-    """Vertical loads (mg): weight N m g, side wall's total vertical force (profile wall column),
-    base load = weight - wall force, and the log's v_base_load / v_wall_fz where given."""
+    """Vertical loads (mg) on the mobile grains' supports, each measured on its own:
+
+    weight N m g; wall_fz, the side wall's upward force (profile wall column, > 0 holds the
+    pile up, < 0 drags it down); base_load, the force on the frozen base grains (fix freeze,
+    the log's v_base_load); floor_load, the flat floor's upward force on the grains under or
+    beside the base (the floor fix's contacts, v_floor_load) and floor_contacts, how many
+    touch it. Balance: weight = wall_fz + base_load + floor_load at rest, so ``support_residual``
+    = (weight - wall_fz - base_load - floor_load) / weight is ~0 for a packing at rest (NaN
+    where the log lacks the base or floor column). ``support_by_difference`` = weight - wall_fz
+    is what base and floor carry together."""
     wall = float(profile["wall_fz"].sum())
-    out = {"weight": setup.weight, "wall_fz": wall, "base_load": setup.weight - wall,
-           "wall_fraction": wall / setup.weight}
     thermo = thermo or {}
-    out["log_base_load"] = float(thermo.get("v_base_load", math.nan))
+    base = float(thermo.get("v_base_load", math.nan))
+    floor = float(thermo.get("v_floor_load", math.nan))
+    out = {"weight": setup.weight, "wall_fz": wall, "wall_fraction": wall / setup.weight,
+           "base_load": base, "floor_load": floor,
+           "floor_contacts": float(thermo.get("v_floor_contacts", math.nan)),
+           "under_base": float(thermo.get("v_under_base", math.nan)),
+           "support_by_difference": setup.weight - wall,
+           "support_residual": (setup.weight - wall - base - floor) / setup.weight,
+           "base_fraction": base / setup.weight, "floor_fraction": floor / setup.weight}
+    out["log_base_load"] = base  # the same number, under the name older tables used
     out["log_wall_fz"] = float(thermo.get("v_wall_fz", math.nan))
     out["log_wall_contacts"] = float(thermo.get("v_wall_contacts", math.nan))
     return out
+
+
+def near_base_stress(profile: pd.DataFrame, setup: Setup, band: float = 3.0) -> dict:
+    """sigma_zz (mg/d^2) near the base and elsewhere: ``sigma_bottom``, the mean over the slabs
+    lying wholly within ``band`` d above the base top; ``sigma_above``, the largest over the slabs
+    above that band (the rest of the pile); ``sigma_hydrostatic``, the weight over the area
+    N m g / (pi R^2), the largest a pile can exert on its base with no wall pushing down."""
+    half = setup.slab / 2.0
+    z, sigma = profile["z"].to_numpy(), profile["sigma_zz"].to_numpy(float)
+    bottom = (z - half >= setup.base_top) & (z + half <= setup.base_top + band)
+    above = (z - half >= setup.base_top + band) & (profile["count"].to_numpy() > 0)
+    return {"sigma_bottom": float(sigma[bottom].mean()) if bottom.any() else math.nan,
+            "sigma_above": float(sigma[above].max()) if above.any() else math.nan,
+            "sigma_hydrostatic": setup.weight / setup.area}
+
+
+#: Validity limits: largest overlap (fraction of d), closure rms (fraction of the weight), and
+#: the near-base stress or base load above which the base, not the pile's weight, sets the profile.
+OVERLAP_LIMIT = 0.01
+CLOSURE_LIMIT = 0.05
+BASE_DOMINANCE = 1.5
+
+
+def validity_flags(balance: dict | None = None, stress: dict | None = None, fitted: dict | None = None,
+                   overlap: float | None = None, diameter: float = 1.0, log_flags: list | None = None) -> list[str]:
+    """Reasons not to take a profile's numbers as results (empty list: none), one line each:
+
+    * ``overlap`` (d, the largest contact overlap of the state) above OVERLAP_LIMIT x d: the
+      Hookean contact is outside its range for that load;
+    * ``balance["closure_rms"]`` (closure) above CLOSURE_LIMIT: stress and weight disagree;
+    * dominated by the base: ``stress["sigma_bottom"]`` above BASE_DOMINANCE x the hydrostatic
+      stress N m g / pi R^2, or ``balance["base_load"] + balance["floor_load"]`` above
+      BASE_DOMINANCE x the weight: the wall pushes grains into the base;
+    * a fit of ``fitted`` (model -> ProfileFit) whose Janssen length has a standard error above
+      its value: undetermined;
+    * ``log_flags``: what the run's log says (granwall.execute.monitor.run_flags), passed on."""
+    flags = list(log_flags or [])
+    if overlap is not None and math.isfinite(overlap) and overlap > OVERLAP_LIMIT * diameter:
+        flags.append(f"largest overlap {overlap:.3g} d > {OVERLAP_LIMIT:g} d: Hookean contacts out of range")
+    balance, stress = balance or {}, stress or {}
+    rms = balance.get("closure_rms", math.nan)
+    if rms is not None and math.isfinite(rms) and rms > CLOSURE_LIMIT:
+        flags.append(f"force-balance closure rms {rms:.3g} > {CLOSURE_LIMIT:g} of the weight")
+    bottom, hydro = stress.get("sigma_bottom", math.nan), stress.get("sigma_hydrostatic", math.nan)
+    if math.isfinite(bottom) and math.isfinite(hydro) and bottom > BASE_DOMINANCE * hydro:
+        flags.append(f"dominated by the base: sigma_zz near the base {bottom:.3g} mg/d^2 > {BASE_DOMINANCE:g} x "
+                     f"the hydrostatic {hydro:.3g} mg/d^2")
+    support = balance.get("base_load", math.nan) + np.nan_to_num(balance.get("floor_load", 0.0))
+    weight = balance.get("weight", math.nan)
+    if math.isfinite(support) and math.isfinite(weight) and support > BASE_DOMINANCE * weight:
+        flags.append(f"dominated by the base: base + floor carry {support:.3g} mg > {BASE_DOMINANCE:g} x "
+                     f"the weight {weight:.3g} mg")
+    for model, fit in (fitted or {}).items():
+        if undetermined(fit):
+            flags.append(f"{model} fit undetermined: l = {fit.params['janssen_length']:.3g} "
+                         f"+- {fit.stderr['janssen_length']:.3g} d")
+    return flags
+
+
+def undetermined(fit) -> bool:
+    """True for a fit (fits.ProfileFit) whose Janssen length's standard error exceeds its value
+    (or is not finite); an error string (no fit) is not a fit and returns False."""
+    if isinstance(fit, str) or fit is None:
+        return False
+    value, err = fit.params["janssen_length"], fit.stderr["janssen_length"]
+    return not (math.isfinite(value) and math.isfinite(err) and err <= abs(value))
 
 
 # ---- Pile height, packing fraction and fits -----------------------------------------------------
@@ -196,6 +277,22 @@ def bulk_zeta(pairs: pd.DataFrame, atoms: pd.DataFrame, setup: Setup, z0: float,
             & (a["type"].to_numpy() == 1) & (b["type"].to_numpy() == 1)
             & (f >= regions.middle[0]) & (f < regions.middle[1]) & (pairs["fn"].to_numpy() > 0))
     return pairs["ft"].to_numpy()[keep] / (setup.mu * pairs["fn"].to_numpy()[keep])
+
+
+def max_overlap(atoms: pd.DataFrame, pairs: pd.DataFrame | None, setup: Setup) -> float:
+    """Largest overlap (d) in a stage-end state: of the pair contacts (d - |r_i - r_j|, from the
+    atoms dump's positions of the pairs dump's ids), of the side wall (r + d/2 - R) and of the
+    floor (d/2 - z) for mobile grains; 0 when nothing overlaps."""
+    mobile = atoms[atoms["type"] == 1]
+    r = np.hypot(mobile["x"].to_numpy(), mobile["y"].to_numpy())
+    half = setup.diameter / 2.0
+    worst = [0.0, float((r + half - setup.radius).max(initial=0.0)),
+             float((half - mobile["z"].to_numpy()).max(initial=0.0))]
+    if pairs is not None and len(pairs):
+        pos = atoms.set_index("id")[["x", "y", "z"]]
+        a, b = pos.loc[pairs["id1"]].to_numpy(), pos.loc[pairs["id2"]].to_numpy()
+        worst.append(float((setup.diameter - np.linalg.norm(a - b, axis=1)).max()))
+    return max(worst)
 
 
 def wall_forces(atoms: pd.DataFrame) -> pd.DataFrame:

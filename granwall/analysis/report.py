@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import shutil
 from pathlib import Path
@@ -132,26 +133,45 @@ def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: st
     return out + figures.balance_figure(stage_curves, folder / f"balance_{tag}", title, base)
 
 
+def downward(row: dict | None) -> bool:
+    """A run whose wall moves down (v_s < 0)."""
+    v = (row or {}).get("wall_velocity")
+    return v is not None and v < 0
+
+
 def _summary_figures(c, folder: Path) -> list[Path]:
+    """Across runs: fig04 (final profiles) and fig06 (l, kappa) of the original packings and the
+    upward moves, the series of the upward moves, and fig07 for the downward moves alone (their
+    base stresses reach ~100x the others: on shared linear axes they would flatten them)."""
     from granwall.analysis import figures  # noqa: PLC0415
 
     out, runs = [], {r["run"]: r for r in c.rows["runs"]}
     curves = []
     for name, ends in c.ends.items():
-        if ends:
+        if ends and not downward(runs.get(name)):
             prof, z0, fitted = ends[list(ends)[-1]]
             prof = prof[prof["z"] <= z0 + 2.0]
             curves.append(dict(z=prof["z"], sigma_zz=prof["sigma_zz"], fit=fitted,
                                label=f"{name}: {figures.velocity_text(runs[name].get('wall_velocity'))}"))
     if curves:
-        out += figures.profiles(curves, folder / "fig04_final_profiles", "final profiles (last stage of each run)")
+        out += figures.profiles(curves, folder / "fig04_final_profiles",
+                                "final profiles: original packings and upward moves (downward: fig07)")
     moved = [r | {"janssen_length": r.get("janssen_l"), "kappa": r.get("janssen_kappa")}
-             for r in c.rows["runs"] if r.get("wall_velocity") and r.get("janssen_l") is not None]
+             for r in c.rows["runs"] if r.get("wall_velocity") and not downward(r) and r.get("janssen_l") is not None
+             and not (isinstance(r.get("janssen_l"), float) and math.isnan(r["janssen_l"]))]
     if moved:
         out += figures.kappa_plot(moved, folder / "fig06_kappa")
-    if c.series:
-        rows = [r | {"label": f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"} for r in c.series]
-        out += figures.series_figure(rows, folder / "series_heights")
+    label = lambda r: f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"  # noqa: E731
+    up = [r | {"label": label(r)} for r in c.series if not downward(r)]
+    if up:
+        out += figures.series_figure(up, folder / "series_heights")
+    down = [r | {"label": label(r)} for r in c.series if downward(r)]
+    if down:
+        ends = [dict(label=label(runs[h["run"]] | {"run": h["run"]}), travel=h["travel"],
+                     sigma_bottom=h["sigma_bottom"], base_fraction=b["base_fraction"])
+                for h, b in zip(c.rows["heights"], c.rows["force_balance"])
+                if h["source"] == "stage" and h["label"].startswith("relax") and downward(runs.get(h["run"]))]
+        out += figures.downward_figure(down, ends, folder / "fig07_downward")
     return out
 
 

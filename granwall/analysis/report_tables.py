@@ -19,7 +19,7 @@ from granwall.analysis import observables as obs
 from granwall.analysis.readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
 
 TABLES = ["runs", "profiles", "force_balance", "heights", "fits", "zeta_hist", "zeta_summary",
-          "dz_stats", "dz_hist", "dz_map"]
+          "dz_stats", "dz_hist", "dz_map", "validity", "warnings"]
 
 
 class Collector:
@@ -32,6 +32,7 @@ class Collector:
         self.dz = {}  # run name -> (snapshots [(label, Snapshot)], panels)
         self.series = []  # rows of the series figure
         self.setups = {}  # run name -> observables.Setup
+        self.overlaps = {}  # run name -> {label: largest overlap (d) in the stage-end dumps}
 
     def add(self, table: str, rows) -> None:
         self.rows[table].extend(rows if isinstance(rows, list) else [rows])
@@ -90,7 +91,7 @@ def analyze_profiles(run: Run, setup: obs.Setup, c: Collector) -> None:
         thermo = thermo_at(run.log, step)
         c.add("force_balance", key | obs.closure(prof, setup, z0) | obs.loads(prof, setup, thermo))
         heights = dict(pile_height=z0, packing_fraction=phi, sigma_base=sigma_base(prof, setup),
-                       log_z_max=float(thermo.get("v_z_max", math.nan)))
+                       log_z_max=float(thermo.get("v_z_max", math.nan)), **obs.near_base_stress(prof, setup))
         c.add("heights", key | heights)
         fitted = obs.fit_profile(prof, setup, z0, phi) if math.isfinite(z0) else {}
         for model, fit in fitted.items():
@@ -98,7 +99,9 @@ def analyze_profiles(run: Run, setup: obs.Setup, c: Collector) -> None:
         if source == "stage":
             ends[label] = (prof, z0, fitted)
         if source == "series" or label == "move_wall":
-            c.series.append(dict(run=run.name, wall_velocity=run.wall_velocity, travel=travel, **heights))
+            balance = c.rows["force_balance"][-1]
+            c.series.append(dict(run=run.name, wall_velocity=run.wall_velocity, travel=travel, time_since_move=since,
+                                 base_fraction=balance["base_fraction"], **heights))
 
 
 def sigma_base(prof: pd.DataFrame, setup: obs.Setup) -> float:
@@ -118,6 +121,7 @@ def analyze_contacts(run: Run, setup: obs.Setup, c: Collector) -> None:
             continue
         atoms = read_atoms(atoms_path)
         pairs = read_pairs(pairs_path) if pairs_path.exists() else None
+        c.overlaps.setdefault(run.name, {})[label] = obs.max_overlap(atoms, pairs, setup)
         panels[label] = {}
         for region, zeta in obs.zeta_sets(pairs, atoms, setup, z0, regions).items():
             hist = obs.histogram(zeta, obs.ZETA_EDGES)
@@ -125,6 +129,28 @@ def analyze_contacts(run: Run, setup: obs.Setup, c: Collector) -> None:
             key = dict(run=run.name, label=label, region=region)
             c.add("zeta_hist", [key | r for r in hist.to_dict("records")])
             c.add("zeta_summary", key | obs.zeta_summary(zeta, regions.coulomb))
+
+
+def stage_overlap(run: Run, label: str, c: Collector) -> float:
+    """Largest overlap (d) of a stage-end state: the log's overlap_end, else the dumps'."""
+    value = (run.stage(label) or {}).get("overlap_end")
+    if value is None:
+        value = c.overlaps.get(run.name, {}).get(label, math.nan)
+    return float(value)
+
+
+def analyze_validity(run: Run, setup: obs.Setup, c: Collector) -> None:
+    """Validity flags (observables.validity_flags) of every stage-end profile; the run's own
+    log flags (manifest ``flags``: incomplete base, grains under it, ...) join each of them."""
+    log_flags = list(run.manifest.get("flags") or [])
+    for label, (_, z0, fitted) in c.ends.get(run.name, {}).items():
+        match = lambda r: r["run"] == run.name and r["label"] == label and r["source"] == "stage"  # noqa: E731
+        balance = next((r for r in c.rows["force_balance"] if match(r)), {})
+        heights = next((r for r in c.rows["heights"] if match(r)), {})
+        overlap = stage_overlap(run, label, c)
+        flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags)
+        c.add("validity", dict(run=run.name, label=label, max_overlap=overlap, n_flags=len(flags),
+                               flags="; ".join(flags)))
 
 
 def snapshot_chain(run: Run, runs: dict[str, Run]) -> list[tuple[str, Path]]:
@@ -173,13 +199,25 @@ def run_row(run: Run, c: Collector) -> dict:
     heights = next(r for r in c.rows["heights"] if match(r))
     row.update(stage=label, travel=stage_travel(run, label), pile_height=z0,
                packing_fraction=heights["packing_fraction"], sigma_base=heights["sigma_base"],
-               closure_rms=balance["closure_rms"], wall_fraction=balance["wall_fraction"])
+               sigma_bottom=heights["sigma_bottom"], sigma_above=heights["sigma_above"],
+               closure_rms=balance["closure_rms"], wall_fraction=balance["wall_fraction"],
+               base_load=balance["base_load"], floor_load=balance["floor_load"],
+               floor_contacts=balance["floor_contacts"])
     for model, fit in fitted.items():
-        if not isinstance(fit, str):
+        if isinstance(fit, str):
+            continue
+        row[f"{model}_fit"] = "undetermined" if obs.undetermined(fit) else "ok"
+        if row[f"{model}_fit"] == "ok":  # an undetermined fit gives no numbers
             row.update({f"{model}_l": fit.params["janssen_length"], f"{model}_kappa": fit.kappa,
                         f"{model}_rms": fit.rms})
             if model == "vanel_clement":
                 row["vanel_clement_a"] = fit.params["a"]
+    validity = next((v for v in c.rows["validity"] if v["run"] == run.name and v["label"] == label), None)
+    if validity:
+        row.update(max_overlap=validity["max_overlap"], flags=validity["flags"], n_flags=validity["n_flags"])
+    base = run.manifest.get("base") or {}
+    row.update(base_requested=base.get("requested"), base_placed=base.get("placed"),
+               warnings=len(run.manifest.get("warnings") or []))
     for s in c.rows["zeta_summary"]:
         if s["run"] == run.name and s["label"] == label:
             row[f"zeta_{s['region']}"] = s["mean"]
@@ -197,6 +235,8 @@ def collect(runs: dict[str, Run]) -> Collector:
             setup = c.setups[run.name] = obs.Setup.from_run(run)
             analyze_profiles(run, setup, c)
             analyze_contacts(run, setup, c)
+            analyze_validity(run, setup, c)
             analyze_motion(run, runs, setup, c)
         c.add("runs", run_row(run, c))
+        c.add("warnings", [dict(run=run.name, warning=w) for w in run.manifest.get("warnings") or []])
     return c

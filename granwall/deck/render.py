@@ -15,6 +15,7 @@ from pathlib import Path
 import jinja2
 
 from granwall import __version__
+from granwall.deck.base import base_geometry
 from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
 
 PACKING_DECK = "packing.in"
@@ -129,14 +130,11 @@ def geometry(scene: Scene) -> dict:
     travel = sum(abs(s.travel) for s in scene.protocol if isinstance(s, MoveWall))
     box_hi = fill.height + d
     slab = scene.observe.profiles.slab if scene.observe.profiles else 1.0
-    base_volume = math.pi * (radius - scene.base.wall_gap) ** 2 * scene.base.thickness
-    grain = math.pi / 6 * d**3
     return {
         "box_lo_x": -(radius + d), "box_hi_x": radius + d,
         "box_lo_z": -d, "box_hi_z": box_hi,
         "skin": 0.2 * d,
-        "base_radius": radius - d / 2 - scene.base.wall_gap, "base_lo": d / 2, "base_hi": scene.base.thickness - d / 2,
-        "base_count": max(1, int(scene.base.packing_fraction * base_volume / grain)),
+        **base_geometry(scene),
         "pour_radius": radius - 0.55 * d, "pour_lo": fill.height - fill.thickness, "pour_hi": fill.height - d / 2,
         "wall_lo": -(travel + 10 * d), "wall_hi": box_hi + travel + 10 * d,
         "profile_top": slab * math.ceil(box_hi / slab),

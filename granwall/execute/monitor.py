@@ -4,6 +4,16 @@ Decks print ``GRANWALL-STAGE begin|end <label> step S key value ...`` around eve
 ``GRANWALL-DONE`` at the end; LAMMPS prints ``Loop time of T on P procs for N steps with A
 atoms`` after every run and ``ERROR: ...`` when it stops. Parsing the log works the same for
 an in-process run, ``lmp -in`` and ``mpirun``.
+
+A packing deck also prints ``GRANWALL-BASE layout L requested N placed M packing_fraction F
+wall_gap G`` once its frozen base is built (``LogState.base``), and every stage-end marker holds
+the base and floor loads (mg), the mobile grains on the flat floor and under the base
+(``base_load``, ``floor_load``, ``floor_contacts``, ``under_base``) and, when contacts are
+observed, the largest overlap (d) of the state it ends in (``overlap_end``; quiescence and
+move_wall stages also give the largest seen since the deck began, impacts of the pour
+included, as ``overlap_max``). Every LAMMPS
+``WARNING`` line is kept, once, in order (``LogState.warnings``). ``run_flags`` turns what the
+log measured into reasons to distrust a run.
 """
 
 from __future__ import annotations
@@ -16,6 +26,10 @@ _MARK = re.compile(r"^GRANWALL-STAGE (begin|end) (\S+) (.*)$")
 _DONE = re.compile(r"^GRANWALL-DONE step (\d+)")
 _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _ERROR = re.compile(r"^(ERROR(?: on proc \d+)?: .*)$")
+_BASE = re.compile(r"^GRANWALL-BASE (.*)$")
+_WARNING = re.compile(r"^(WARNING(?: on proc \d+)?: .*?)\s*$")
+#: A contact whose overlap exceeds this fraction of d is outside the Hookean model's range.
+OVERLAP_LIMIT = 0.01
 _THERMO_HEAD = re.compile(r"^\s*Step\s+Time\s")
 
 
@@ -71,6 +85,13 @@ class LogState:
     columns: list[str] = field(default_factory=list)
     done: bool = False
     error: str | None = None
+    base: dict = field(default_factory=dict)  # requested, placed, packing_fraction, layout, wall_gap
+    warnings: list[str] = field(default_factory=list)  # every distinct LAMMPS WARNING line, in order
+
+    def floor(self) -> dict:
+        """{stage label: {floor_contacts, under_base, floor_load, base_load, overlap_max}} at stage ends."""
+        keys = ("floor_contacts", "under_base", "floor_load", "base_load", "overlap_end", "overlap_max")
+        return {s.label: {k: s.end[k] for k in keys if k in s.end} for s in self.stages if s.done}
 
     @property
     def current(self) -> StageRecord | None:
@@ -107,6 +128,11 @@ def _feed(state: LogState, line: str) -> None:
         state.done, state.step = True, int(m[1])
     elif m := _ERROR.match(line):
         state.error = state.error or m[1]
+    elif m := _BASE.match(line):
+        state.base = _pairs(m[1])
+    elif m := _WARNING.match(line):
+        if m[1] not in state.warnings:
+            state.warnings.append(m[1])
     elif _THERMO_HEAD.match(line):
         state.columns = line.split()
     elif state.columns and line[:1] == " " and line.split() and line.split()[0].isdigit():
@@ -155,3 +181,25 @@ class LogFollower:
         for line in lines:
             _feed(self.state, line)
         return self.state
+
+
+def run_flags(state: LogState, diameter: float = 1.0) -> list[str]:
+    """Reasons, from the log alone, not to take a run's numbers as results (empty: none):
+    an incomplete base, mobile grains under the base top at a stage end (in a base meant to be
+    closed), and an overlap above OVERLAP_LIMIT x d in the state a stage ends in (the Hookean
+    contact is then outside its range for that load). One line each, naming the value and the
+    limit. A motion run's log has no base line: pass its packing's state for that part."""
+    flags = []
+    base = state.base
+    if base and base.get("placed") != base.get("requested"):
+        flags.append(f"base incomplete: {base.get('placed')} of {base.get('requested')} grains placed")
+    closed = base.get("layout") == "lattice" and not base.get("wall_gap")
+    for label, values in state.floor().items():
+        under = values.get("under_base", 0) or 0
+        if closed and under:
+            flags.append(f"{label}: {under:g} mobile grain(s) under the base top, which should be closed")
+        overlap = values.get("overlap_end")
+        if isinstance(overlap, float) and overlap > OVERLAP_LIMIT * diameter:
+            flags.append(f"{label}: largest overlap {overlap:.3g} d exceeds {OVERLAP_LIMIT:g} d "
+                         f"({overlap / diameter:.1%} of d): Hookean contacts out of range")
+    return flags

@@ -74,15 +74,51 @@ class Container(Strict):
         return "region" if self.wall_backend == "auto" else self.wall_backend
 
 
+#: Largest base.packing_fraction a random base reaches completely: create_atoms random (overlap
+#: d, maxtry 20,000) in the 1 d high zone of base centres placed all of 60 requested grains
+#: (phi = 0.247) at R = 4.5 d but only 66-68 of 70-100; today's maxtry 200 placed 21 of 32 in
+#: the demo (phi = 0.195). Measured with LAMMPS 22 Jul 2025, docs/downward.md.
+RANDOM_BASE_MAX_FRACTION = 0.22
+RANDOM_BASE_FRACTION = 0.20
+
+
 class Base(Strict):
+    """The frozen rough base the pile rests on (granwall.deck.base): ``lattice`` is a dense
+    jittered two-layer lattice with a rim ring that no grain falls through (packing fraction
+    ~0.4, set by the layout); ``random`` places ``packing_fraction`` of the base volume at random
+    (holes: mobile grains can reach the flat floor beneath)."""
+
+    layout: Literal["lattice", "random"] = Field(
+        "lattice", description="'lattice': jittered square lattice in layers 1 d apart plus a rim ring, closed "
+        "to falling grains (docs/downward.md); 'random': create_atoms random, holes reach the floor")
     thickness: Real = Field(2.0, gt=0, le=20, description="height of the frozen rough base (d)")
-    packing_fraction: Real = Field(
-        0.30, gt=0.05, le=0.40, description="target volume fraction of the random frozen base"
+    packing_fraction: Optional[Real] = Field(
+        None, gt=0.05, le=0.40, description="volume fraction of a random base (layout 'random' only; "
+        f"null = {RANDOM_BASE_FRACTION}, at most {RANDOM_BASE_MAX_FRACTION}: a random insertion places no more)"
     )
     wall_gap: Real = Field(
         0.0, ge=0, le=MAX_RADIUS, description="clearance (d) between the base grains and the side wall; > 0 keeps a "
         "downward-moving wall from wedging grains against frozen base grains (the floor is flat there)"
     )
+
+    @model_validator(mode="after")
+    def _fraction_fits_layout(self):
+        f = self.packing_fraction
+        if self.layout == "lattice" and f is not None:
+            raise ValueError(f"base.packing_fraction = {f}: the 'lattice' base sets its own (~0.4); give it only "
+                             "with base.layout 'random', or leave it out")
+        if self.layout == "random" and f is not None and f > RANDOM_BASE_MAX_FRACTION:
+            raise ValueError(f"base.packing_fraction = {f}: a random base places at most {RANDOM_BASE_MAX_FRACTION} "
+                             f"(create_atoms random leaves the rest out); use <= {RANDOM_BASE_MAX_FRACTION} "
+                             "or base.layout 'lattice' for a dense base")
+        return self
+
+    @property
+    def fraction(self) -> Optional[float]:
+        """Requested packing fraction of a random base (None for the lattice)."""
+        if self.layout == "lattice":
+            return None
+        return RANDOM_BASE_FRACTION if self.packing_fraction is None else self.packing_fraction
 
 
 class Contact(Strict):
@@ -311,6 +347,8 @@ def _check_geometry(scene: Scene) -> None:
     d, radius = scene.particles.diameter, scene.container.radius
     if radius < 1.5 * d:
         raise ValueError(f"container.radius = {radius} d: must be at least 1.5 particle diameters ({1.5 * d} d)")
+    if scene.base.thickness < d:
+        raise ValueError(f"base.thickness = {scene.base.thickness} d: must be at least one particle diameter ({d} d)")
     if scene.base.wall_gap > radius - 1.5 * d:
         raise ValueError(f"base.wall_gap = {scene.base.wall_gap} d leaves no room for the base in "
                          f"container.radius = {radius} d; use at most {radius - 1.5 * d:g} d")
