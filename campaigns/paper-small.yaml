@@ -17,9 +17,10 @@
 # `granwall check` warns "only 12 steps per contact"; docs/accuracy.md measured that 12 is enough for these
 # observables. One state point runs at the paper's dt = 1e-4 tau (t_c/dt = 50), the last of the sweep.
 #
-# Base. The schema's default lattice base (2 d thick, rim ring at the wall, as the paper's base reaches the wall).
-# The downward runs press grains against the base's rim: issue 9 (docs/downward.md) measures whether a base kept
-# clear of the wall (base.wall_gap) is needed; change it here BEFORE running if it is (it changes the packing).
+# Base. The schema's default lattice base, 2 d thick, its rim ring touching the wall as the paper's base does, and
+# no gap (docs/downward.md, issue 9: a base.wall_gap puts a third of the weight on the flat floor; the downward
+# wall's extra load comes from the wall's friction and the contact stiffness, not from the base). Expect the
+# downward runs to be flagged (overlaps > 1 % of d there at R = 4.5 d). A change of the base changes the packing.
 #
 # Runs (zip sweep below; velocities in d/tau, travels in d; the paper's landmarks are dz = 0.3 d, the minimum of the
 # saturation stress, 1.6 d, where it rises again, and 5-5.7 d, Figs. 3(b) and 10(b)):
@@ -35,14 +36,14 @@
 # (granwall spaces the samples by a divisor of the interval's steps: 0.5 tau = 1,208 steps would average only the
 # last 160 steps, 8 apart.)
 #
-# Cost (granwall check, 4 M atom-steps/s per core): one core-second per ~8e5 grain-steps, i.e. ~5 s per tau for
-# 8,250 atoms at dt = 4.14e-4 tau and ~21 s per tau at dt = 1e-4 tau. `check` counts quiescence stages at their caps;
+# Cost (granwall's cost model at 4 M atom-steps/s per core, benchmarks/README.md; N + 10 % for the base): ~5 s per
+# tau for 8,250 atoms at dt = 4.14e-4 tau (2,415 steps per tau), ~21 s per tau at dt = 1e-4 tau. `check` counts quiescence stages at their caps;
 # with ~20 tau of relaxation (not the 30 tau cap) and ~30 tau of settling the expected times are:
 #   packing (dt 4.14e-4): ~105 tau pour + ~30 tau settle ~ 11 min       packing (dt 1e-4): ~46 min, on the other core
 #   +5e-4 x 0.3: ~52 min   +1e-2 x 5: ~43 min   +1e-2 x 1.6, -1e-2 x 1.6: ~15 min each   -1e-3 x 0.1: ~10 min
 #   +0.1 x 5: ~6 min   +1e-2 x 0.3: ~4 min   +0.1 x 1.6, -0.1 x 1.6: ~3 min each   +0.1 x 0.3: ~2 min
 #   +0.1 x 1.6 at dt 1e-4: ~12 min
-# ~3.7 core-hours in all; with -j 2 the two packings run side by side and the motions (longest first) fill both
+# ~3.7 core-hours in all; with -j 2 the two packings run side by side and the motions (in this sweep's order, longest first) fill both
 # cores: ~1 h 50 min of wall time on 2 otherwise idle cores. Run and analyse:
 #   granwall run campaigns/paper-small.yaml -j 2        (interrupted: the same command with --resume)
 #   granwall analyze runs/paper-small
