@@ -78,7 +78,7 @@ def run_deck(tmp: Path, name: str, text: str) -> np.ndarray:
     deck = tmp / f"{name}.in"
     deck.write_text(text)
     exe = liggghts_engine.executable()
-    proc = subprocess.run([exe, "-in", deck.name, "-log", f"{name}.log", "-screen", "none"], cwd=tmp,
+    proc = subprocess.run([exe, "-in", deck.name, "-log", f"{name}.log", "-screen", "/dev/null"], cwd=tmp,
                           env=liggghts_engine.subprocess_env(), capture_output=True, text=True, timeout=120,
                           stdin=subprocess.DEVNULL)
     log = (tmp / f"{name}.log").read_text(errors="replace")
@@ -226,3 +226,182 @@ variable        c equal x[1]
     overlap, rebound = 0.5 - a[1:, 1], a[-1, 2]
     times = physics.hooke_times(CONTACT.kn, CONTACT.gamma_n, 1.0, "particle-wall")
     check_collision(overlap, rebound, times, "floor")
+
+
+# ---- 3. granwall's own LIGGGHTS packing deck: a small fill ----------------------------------
+
+SMALL = dict(engine="liggghts", particles={"count": 100}, container={"radius": 3.0},
+             protocol=[{"stage": "fill", "height": 20.0, "thickness": 6.0, "volume_fraction": 0.3},
+                       {"stage": "settle", "ke_threshold": 1e-8, "max_time": 40.0}],
+             observe={"thermo_every": 0.5, "profiles": {"slab": 1.0, "every": 1.0},
+                      "contacts": {"at": ["settle"]}, "snapshots": True, "checkpoint_every": 5.0})
+
+
+@pytest.fixture(scope="module")
+def small_fill(tmp_path_factory):
+    """granwall's rendered LIGGGHTS packing deck for 100 grains in R = 3 d, run by liggghts."""
+    from granwall.deck import render
+    from granwall.execute import monitor
+    from granwall.model.schema import Scene
+
+    scene = Scene.model_validate(SMALL)
+    deck = render.render_deck(scene, "packing", {"name": "small", "hash": "0"})
+    folder = tmp_path_factory.mktemp("liggghts_fill")
+    (folder / deck.filename).write_text(deck.text)
+    proc = subprocess.run([liggghts_engine.executable(), "-in", deck.filename, "-log", "log.lammps", "-screen",
+                           "/dev/null"], cwd=folder, env=liggghts_engine.subprocess_env(), capture_output=True,
+                          text=True, timeout=300, stdin=subprocess.DEVNULL)
+    state = monitor.parse_log(folder / "log.lammps")
+    assert proc.returncode == 0 and state.done and not state.error, (
+        f"the LIGGGHTS packing deck failed: {state.error} {proc.stderr[-500:]}")
+    return scene, render.geometry(scene), folder, state
+
+
+def test_small_fill_loses_no_grain_and_keeps_the_base_frozen(small_fill):
+    from granwall.analysis.readers import read_atoms
+
+    scene, geo, folder, state = small_fill
+    fill = next(s for s in state.stages if s.kind == "fill")
+    assert fill.end["inserted"] == scene.particles.count, f"inserted {fill.end['inserted']} of 100"
+    atoms = read_atoms(folder / "settle.atoms.dump")
+    mobile, base = atoms[atoms["type"] == 1], atoms[atoms["type"] == 2]
+    assert len(mobile) == scene.particles.count, f"{len(mobile)} mobile grains left of {scene.particles.count}"
+    expected = np.array(geo["base_positions"])
+    assert len(base) == len(expected)
+    assert np.abs(base[["x", "y", "z"]].to_numpy() - expected).max() < 1e-6, "a base grain moved"
+    assert np.abs(base[["vx", "vy", "vz"]].to_numpy()).max() == 0.0
+    r = np.hypot(mobile["x"], mobile["y"])
+    assert (r + 0.5 - scene.container.radius).max() < 0.01, "a grain is outside the side wall"
+    assert mobile["z"].min() > scene.base.thickness - 0.5, "a grain fell below the top of the base"
+    settle = next(s for s in state.stages if s.kind == "settle")
+    assert settle.end["floor_contacts"] == 0 and settle.end["under_base"] == 0
+
+
+def test_small_fill_settles_and_balances_its_weight(small_fill):
+    """Quiescent (E_k <= 1e-8 mgd per grain) and the weight N m g carried by the base and the
+    side wall (its vertical force from the slab profile) to 1 %: Newton's third law holds
+    between LIGGGHTS' frozen grains, walls and the profile's wall column."""
+    from granwall.analysis.readers import read_profile
+
+    scene, geo, folder, state = small_fill
+    settle = next(s for s in state.stages if s.kind == "settle")
+    assert settle.end["verdict"] == "quiescent", f"settle ended {settle.end['verdict']}, ke_pp {settle.end['ke_pp']}"
+    profile = read_profile(folder / "settle.profile.dat")[-1].table
+    assert profile["count"].sum() == scene.particles.count + len(geo["base_positions"])
+    weight = scene.particles.count * scene.particles.mass
+    carried = settle.end["base_load"] + settle.end["floor_load"] + profile["wall_fz"].sum()
+    assert abs(carried / weight - 1) < 0.01, f"base + floor + wall carry {carried:.3f} mg of {weight} mg"
+    assert profile["szz"].sum() < 0, "the pile is not in compression"
+
+
+# ---- 4. an older LAMMPS as a cluster's "own LAMMPS" (granwall --lmp): which walls hold ----------
+
+#: LAMMPS executables to check: granwall's pinned wheel and Debian's lammps package (29 Sep 2021).
+EXECUTABLES = {"pinned": None, "debian-2021": "/usr/bin/lmp"}
+
+
+def lammps_executable(which: str) -> str | None:
+    from granwall.execute import engine
+
+    exe = EXECUTABLES[which] or engine.lmp_executable()
+    return exe if Path(exe).exists() else None
+
+
+def lammps_release(exe: str) -> str:
+    from granwall.execute import engine
+
+    out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, env=engine.subprocess_env(),
+                         stdin=subprocess.DEVNULL)
+    match = re.search(r"LAMMPS\) - (.+?)$|Simulator - (.+?)$", out.stdout, re.M)
+    return (match.group(1) or match.group(2)).strip() if match else "?"
+
+
+def lammps_slide(tmp: Path, exe: str, wall: str, backend: str, velocity: float) -> dict:
+    """The LAMMPS twin of ``slide``: one held sphere pushed by 10 mg onto a sliding side wall
+    (R = 2.5 d), as tests/lammps_cases.py builds it, but as a deck run by the executable."""
+    from granwall.deck import styles
+    from granwall.execute import engine
+
+    if backend == "zcylinder":
+        side = f"fix side_wall all wall/gran {wall} zcylinder 2.5 shear z {velocity} contacts"
+    else:
+        side = (f"variable wall_dz equal {velocity}*time\n"
+                "region side_wall cylinder z 0.0 0.0 2.5 -10 10 side in open 1 open 2 units box move NULL NULL v_wall_dz\n"
+                f"fix side_wall all wall/gran/region {wall} region side_wall contacts")
+    text = f"""
+units           lj
+atom_style      sphere
+boundary        f f f
+newton          off
+comm_modify     vel yes
+region          box block -3.5 3.5 -3.5 3.5 -3 3 units box
+create_box      1 box
+pair_style      {styles.pair_style(CONTACT)}
+pair_coeff      * *
+neighbor        0.2 bin
+neigh_modify    delay 0 every 1 check yes
+timestep        {TIMESTEP}
+create_atoms    1 single 2.0 0 0 units box
+set             atom 1 diameter 1.0 density {GRAIN_DENSITY!r}
+fix             integrate all nve
+fix             push all addforce 10 0 0
+{side}
+fix             hold all setforce NULL 0 0
+compute         wall_force all reduce sum f_side_wall[2] f_side_wall[4]
+compute         spin all erotate/sphere
+variable        fn equal -c_wall_force[1]
+variable        ft equal c_wall_force[2]
+variable        wx equal c_spin
+thermo_style    custom step time v_fn v_ft v_wx
+thermo_modify   norm no
+thermo          50
+run             5000
+"""
+    (tmp / "wall.in").write_text(text)
+    proc = subprocess.run([exe, "-in", "wall.in", "-log", "wall.log", "-screen", "none"], cwd=tmp,
+                          env=engine.subprocess_env(), capture_output=True, text=True, timeout=120,
+                          stdin=subprocess.DEVNULL)
+    log = (tmp / "wall.log").read_text(errors="replace")
+    assert proc.returncode == 0 and "ERROR" not in log, f"{exe} failed: {log[-1500:]}"
+    a = thermo_rows(log)
+    return {"time": a[:, 1], "fn": a[:, 2], "ft": a[:, 3], "omega": np.abs(a[:, 4]).max()}
+
+
+def holds_mu_wall(s: dict) -> bool:
+    late = s["time"] > TRANSIENT
+    if not np.all(s["fn"][late] > 0):
+        return False
+    return bool(np.all(np.abs(np.abs(s["ft"][late] / s["fn"][late]) / CONTACT.mu_wall - 1) < 0.01))
+
+
+#: Which wall models hold Ft = mu_w Fn (to 1 %, up and down) on each release: measured by the
+#: test below, which fails when a release behaves otherwise (docs/engines.md has the numbers).
+WALL_HOLDS = {
+    ("pinned", "classic", "zcylinder"): False, ("pinned", "classic", "region"): False,
+    ("pinned", "granular", "zcylinder"): True, ("pinned", "granular", "region"): True,
+    ("debian-2021", "classic", "zcylinder"): True, ("debian-2021", "classic", "region"): True,
+    ("debian-2021", "granular", "zcylinder"): True, ("debian-2021", "granular", "region"): True,
+}
+CLASSIC_WALL = "hooke/history 2e5 NULL 50 0 0.5 0"
+
+
+@pytest.mark.parametrize("which", list(EXECUTABLES))
+@pytest.mark.parametrize("model", ["classic", "granular"])
+@pytest.mark.parametrize("backend", ["zcylinder", "region"])
+def test_which_lammps_walls_hold_mu_wall(tmp_path, which, model, backend):
+    from granwall.deck import styles
+
+    exe = lammps_executable(which)
+    if exe is None:
+        pytest.skip(f"no {which} LAMMPS executable here ({EXECUTABLES[which]}; .ci/liggghts-install.sh installs it)")
+    wall = CLASSIC_WALL if model == "classic" else styles.wall_model(CONTACT)
+    held = []
+    for velocity in (WALL_SPEED, -WALL_SPEED):
+        s = lammps_slide(tmp_path, exe, wall, backend, velocity)
+        assert s["omega"] == 0.0
+        held.append(holds_mu_wall(s))
+    expected = WALL_HOLDS[(which, model, backend)]
+    assert all(held) == expected, (
+        f"{which} LAMMPS ({lammps_release(exe)}, {exe}): the {model} wall on {backend} "
+        f"{'now holds' if all(held) else 'no longer holds'} Ft = mu_w Fn (up, down: {held}); update WALL_HOLDS "
+        "and docs/engines.md")

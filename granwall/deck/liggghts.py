@@ -79,3 +79,130 @@ def wall_fix(fix_id: str, group: str, c: Contact, primitive: str, shear: tuple[s
 def description(c: Contact) -> str:
     friction = f"Coulomb friction mu = {g(c.mu)}, mu_wall = {g(c.mu_wall)}"
     return f"Hookean spring-dashpot (LIGGGHTS hooke/stiffness, tangential history), {friction}"
+
+
+# ---- the deck ---------------------------------------------------------------------------
+
+#: Dump columns of the pairs dump (compute pair/gran/local id force_normal force_tangential):
+#: LIGGGHTS names them c_pair_contacts[1..15]; what they are (pos, id, force_normal, force_tangential).
+PAIR_COLUMN_NAMES = ["x1", "y1", "z1", "x2", "y2", "z2", "id1", "id2", "periodic",
+                     "fnx", "fny", "fnz", "ftx", "fty", "ftz"]
+PAIR_DUMP_COLUMNS = {f"c_pair_contacts[{i + 1}]": name for i, name in enumerate(PAIR_COLUMN_NAMES)}
+
+#: Profiles are one atom variable per slab and quantity: bound the slab count of a LIGGGHTS deck.
+MAX_SLABS = 2000
+
+
+def _is_prime(n: int) -> bool:
+    return n > 1 and all(n % k for k in range(2, int(n**0.5) + 1))
+
+
+def prime_seeds(seed: int, count: int = 3) -> list[int]:
+    """LIGGGHTS wants prime seeds above 10,000: the first ``count`` primes from 10,007 + seed."""
+    out, n = [], 10_007 + seed
+    while len(out) < count:
+        if _is_prime(n):
+            out.append(n)
+        n += 1
+    return out
+
+
+def pour_context(scene: Scene, geo: dict) -> dict:
+    """insert/rate/region settings equal to LAMMPS' fix pour: each insertion fills the region to
+    ``volume_fraction`` and the next comes when a grain entering at the top has fallen through it."""
+    import math
+
+    from granwall.deck.render import steps
+
+    fill = scene.fill
+    height = geo["pour_hi"] - geo["pour_lo"]
+    v0 = fill.entry_speed
+    fall = -v0 + math.sqrt(v0 * v0 + 2.0 * height)  # tau, g = 1
+    every = steps(fall, scene.timestep)
+    volume = math.pi * geo["pour_radius"] ** 2 * height
+    per = max(1, int(fill.volume_fraction * volume / (math.pi / 6 * scene.particles.diameter ** 3)))
+    return {"every": every, "per_insertion": per, "rate": per / (every * scene.timestep),
+            "seeds": prime_seeds(scene.seed)}
+
+
+def render(scene: Scene, kind: str, run: dict, restart: str | None = None, resume: dict | None = None):
+    """The LIGGGHTS ``packing`` or ``motion`` deck of ``scene`` (granwall.deck.render.Deck)."""
+    from pathlib import Path
+
+    from granwall.deck import render as lmp
+    from granwall.runfolder.files import FINAL_RESTART, MOTION_DECK, PACKING_DECK, RESUME_DECK
+
+    plans = lmp.deck_stages(scene, kind, resume)
+    if resume:
+        restart = resume["checkpoint"]
+    first = plans[0]
+    moving = first.kind == "move_wall" and first.resume and not first.skip_run
+    c, radius = scene.contact, scene.container.radius
+    side = f"zcylinder {g(radius)} 0. 0."
+
+    def moving_wall(velocity: float) -> str:
+        return wall_fix("side_wall_gran", "mobile", c, side, ("z", velocity))
+
+    walls = {"floor": wall_fix("floor", "mobile", c, "zplane 0.0"),
+             "side_wall": wall_fix("side_wall_gran", "mobile", c, side), "moving": moving_wall}
+    geo = lmp.geometry(scene)
+    filename = RESUME_DECK if resume else (PACKING_DECK if kind == "packing" else MOTION_DECK)
+    title = "packing: pour and settle" if kind == "packing" else "motion: move the side wall and relax"
+    if resume:
+        title += f" (resumed in {resume['stage']} from {Path(restart).name}, step {resume['step']})"
+    deck = {"kind": kind, "filename": filename, "title": title, "restart": restart, "stages": plans,
+            "final_restart": FINAL_RESTART,
+            "thermo_steps": lmp.steps(scene.observe.thermo_every, scene.timestep),
+            "checkpoint_steps": lmp.steps(scene.observe.checkpoint_every, scene.timestep)}
+    context = dict(
+        version=__version__, deck=deck, run=run, scene=scene, obs=scene.observe, geo=geo,
+        walls=walls | {"initial": moving_wall(first.spec.wall_velocity) if moving else walls["side_wall"]},
+        contact={"pair_style": pair_style(c), "materials": material_commands(c), "description": description(c)},
+        times=scene.contact_times(), profile_values="c_slab_count c_slab_szz c_slab_wall_fz",
+        prof={"slabs": slab_count(scene)} if scene.observe.profiles else {},
+        pour=pour_context(scene, geo) if kind == "packing" and not resume else {},
+    )
+    text = lmp.environment().get_template("liggghts/deck.lig.j2").render(**context)
+    return lmp.Deck(kind, filename, text, plans, restart)
+
+
+def slab_count(scene: Scene) -> int:
+    """Slabs of a profile: z = 0 ... profile_top (granwall.deck.render.geometry) cut every slab d."""
+    import math
+
+    slab = scene.observe.profiles.slab
+    top = slab * math.ceil((scene.fill.height + scene.particles.diameter) / slab)
+    return int(round(top / slab))
+
+
+# ---- reading what a LIGGGHTS deck writes -----------------------------------------------------
+
+#: The thermo_style of a LIGGGHTS deck (templates/liggghts/fragments/thermo.j2), the rattler
+#: columns only with a quiescence stage. LIGGGHTS heads a variable's column with its name cut to
+#: 8 characters and without ``v_`` ("base_loa" for v_base_load); ``thermo_names`` undoes that.
+THERMO_KEYWORDS = ["step", "time", "v_n_mobile", "v_ke_pp", "v_z_max", "v_base_load", "v_floor_load",
+                   "v_floor_contacts", "v_under_base", "v_wall_fz", "v_wall_contacts"]
+RATTLER_KEYWORDS = ["v_n_rattlers", "v_ke_pp_rest", "v_ke_max"]
+
+
+def thermo_names(header: list[str]) -> list[str]:
+    """The LAMMPS names (v_ke_pp, ...) of a LIGGGHTS thermo header's words; others unchanged."""
+    known = {k[2:][:8]: k for k in THERMO_KEYWORDS + RATTLER_KEYWORDS if k.startswith("v_")}
+    return [known.get(w, w) for w in header]
+
+
+def pairs_frame(frame):
+    """A LIGGGHTS pairs dump (compute pair/gran/local pos id force_normal force_tangential, as
+    read by granwall.analysis.readers' dump reader) as the LAMMPS deck's columns: id1 id2,
+    fn (mg, > 0 repulsive: the normal force on grain 1 along x1 - x2), ftx fty ftz, ft (mg)."""
+    import numpy as np
+    import pandas as pd
+
+    col = {name: frame[key].to_numpy(float) for key, name in PAIR_DUMP_COLUMNS.items()}
+    fn_vec = np.column_stack([col["fnx"], col["fny"], col["fnz"]])
+    branch = np.column_stack([col["x1"] - col["x2"], col["y1"] - col["y2"], col["z1"] - col["z2"]])
+    sign = np.where(np.einsum("ij,ij->i", fn_vec, branch) >= 0, 1.0, -1.0)
+    ft = np.column_stack([col["ftx"], col["fty"], col["ftz"]])
+    return pd.DataFrame({"id1": col["id1"].astype(np.int64), "id2": col["id2"].astype(np.int64),
+                         "fn": sign * np.linalg.norm(fn_vec, axis=1), "ftx": ft[:, 0], "fty": ft[:, 1],
+                         "ftz": ft[:, 2], "ft": np.linalg.norm(ft, axis=1)})

@@ -17,11 +17,7 @@ import jinja2
 from granwall import __version__
 from granwall.deck.base import base_geometry
 from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
-
-PACKING_DECK = "packing.in"
-MOTION_DECK = "motion.in"
-RESUME_DECK = "resume.in"
-FINAL_RESTART = "final.restart"
+from granwall.runfolder.files import FINAL_RESTART, MOTION_DECK, PACKING_DECK, RESUME_DECK  # noqa: F401
 
 
 def template_dir() -> Path:
@@ -61,6 +57,7 @@ class StagePlan:
     resume: dict | None = None  # {"begin_step", "begin_time"} when continued from a checkpoint
     skip_run: bool = False  # resumed after the stage's run: only its sample is left
     dt: float = 1e-4  # tau
+    profile_average: tuple[int, int] = (0, 0)  # (Nevery, Nrepeat) of the movement's profile averages
 
     @property
     def wall_z1(self) -> float:
@@ -77,6 +74,16 @@ class Deck:
     text: str
     stages: list[StagePlan] = field(default_factory=list)
     restart: str | None = None
+
+
+def average_spacing(interval: int, samples: int) -> tuple[int, int]:
+    """(Nevery, Nrepeat) of ``fix ave/time``: ``samples`` evaluations (fewer if the interval is
+    short) spread evenly over the last ``interval`` steps, Nevery a divisor of the interval."""
+    samples = max(1, min(samples, interval))
+    spacing = interval // samples
+    while interval % spacing:
+        spacing -= 1
+    return spacing, min(samples, interval // spacing)
 
 
 def steps(time: float, dt: float) -> int:
@@ -119,7 +126,8 @@ def plan_stage(scene: Scene, spec, label: str) -> StagePlan:
                          check_steps=steps(spec.check_every, dt), sample=sample)
     if isinstance(spec, MoveWall):
         every = steps(obs.profiles.every, dt) if obs.profiles else 0
-        return StagePlan("move_wall", label, spec, steps(spec.duration, dt), profile_steps=every, sample=sample)
+        return StagePlan("move_wall", label, spec, steps(spec.duration, dt), profile_steps=every, sample=sample,
+                         profile_average=average_spacing(every, obs.profiles.samples) if obs.profiles else (0, 0))
     raise TypeError(f"unknown stage {spec!r}")
 
 
@@ -161,7 +169,8 @@ def deck_stages(scene: Scene, kind: str, resume: dict | None) -> list[StagePlan]
     if resume["stage"] not in labels:
         raise ValueError(f"cannot resume: stage {resume['stage']!r} is not in the {kind} deck ({labels})")
     plans = plans[labels.index(resume["stage"]):]
-    first = replace(plans[0], resume={"begin_step": resume["begin_step"], "begin_time": resume["begin_time"]},
+    first = replace(plans[0], resume={"begin_step": resume["begin_step"], "begin_time": resume["begin_time"],
+                                       "step": resume["step"]},
                     skip_run=bool(resume.get("completed")))
     return [first, *plans[1:]]
 
@@ -171,10 +180,15 @@ def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
     """Render the ``packing`` or ``motion`` deck of ``scene`` for the run ``run`` (name, hash).
 
     ``resume`` ({"stage", "begin_step", "begin_time", "completed", "checkpoint"}) renders the
-    deck that continues an interrupted run from its checkpoint instead.
+    deck that continues an interrupted run from its checkpoint instead. A LIGGGHTS scene
+    (``scene.engine``) gets granwall.deck.liggghts' deck.
     """
     from granwall.deck import styles
 
+    if scene.engine == "liggghts":
+        from granwall.deck import liggghts
+
+        return liggghts.render(scene, kind, run, restart=restart, resume=resume)
     plans = deck_stages(scene, kind, resume)
     if resume:
         restart = resume["checkpoint"]

@@ -51,8 +51,11 @@ def subprocess_env() -> dict[str, str]:
 @functools.lru_cache(maxsize=4)
 def help_text(exe: str) -> str:
     """What ``exe -h`` prints (version line and compiled styles)."""
-    out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, env=subprocess_env(),
-                         stdin=subprocess.DEVNULL)
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as scratch:  # liggghts -h leaves a log.liggghts behind
+        out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, env=subprocess_env(),
+                             stdin=subprocess.DEVNULL, cwd=scratch)
     return out.stdout + out.stderr
 
 

@@ -20,8 +20,8 @@ from typing import Callable
 
 from granwall import __version__
 from granwall.execute import engine
-from granwall.execute.monitor import LogFollower, LogState, parse_log
-from granwall.runfolder import Manifest, RunFolder
+from granwall.execute.monitor import LogFollower, LogState, run_flags
+from granwall.runfolder import Manifest, RunFolder, RunFolderError
 from granwall.runfolder.files import LOG
 
 
@@ -33,10 +33,17 @@ class RunError(RuntimeError):
         self.run, self.stage, self.reason = run, stage, reason
 
 
-def versions(lmp_exe: str | None = None) -> dict:
-    """Versions of everything that runs the deck (``lmp_exe``: a cluster's own LAMMPS)."""
+def versions(lmp_exe: str | None = None, engine_name: str = "lammps") -> dict:
+    """Versions of everything that runs the deck (``lmp_exe``: a cluster's own LAMMPS, or LIGGGHTS)."""
     import numpy
 
+    if engine_name == "liggghts":
+        from granwall.execute import liggghts_engine
+
+        lig = liggghts_engine.info(lmp_exe)
+        return {"granwall": __version__, "engine": "liggghts", "liggghts": lig["version"],
+                "liggghts_executable": lig["executable"], "python": platform.python_version(),
+                "numpy": numpy.__version__, "host": platform.node()}
     lmp = engine.info()
     return {"granwall": __version__, "lammps": lmp["version"], "lammps_packages": lmp["packages"],
             "lammps_executable": lmp_exe or "python module", "python": platform.python_version(),
@@ -47,9 +54,14 @@ def now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
-def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str | None = None) -> list[str]:
+def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str | None = None,
+            engine_name: str = "lammps") -> list[str]:
     """The argv that runs ``deck`` in its folder: Python module for one rank, an MPI launcher
-    (the wheel's mpirun, or e.g. srun) with an lmp executable for more."""
+    (the wheel's mpirun, or e.g. srun) with an lmp executable for more. A LIGGGHTS deck
+    (``engine_name``) always runs the liggghts executable (``lmp`` names another one), under
+    the system's (OpenMPI) mpirun for more than one rank."""
+    if engine_name == "liggghts":
+        return _liggghts_command(deck, mpi, launcher, lmp)
     accel = ["-sf", "omp", "-pk", "omp", str(omp)] if omp > 1 else []
     if mpi <= 1 and lmp is None:
         return [sys.executable, "-m", "granwall.execute.runner", deck, *accel]
@@ -58,6 +70,31 @@ def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str
         return exe
     launch = launcher or engine.mpirun_executable()
     return [launch, "-n" if launch.endswith("srun") else "-np", str(mpi), *exe]
+
+
+def _engine_env(engine_name: str) -> dict[str, str]:
+    """The child's environment: the wheel's MPICH on the loader path for LAMMPS; for LIGGGHTS
+    (OpenMPI) without it, root allowed."""
+    if engine_name == "liggghts":
+        from granwall.execute import liggghts_engine
+
+        return liggghts_engine.subprocess_env()
+    return engine.subprocess_env()
+
+
+def _liggghts_command(deck: str, mpi: int, launcher: str | None, exe: str | None) -> list[str]:
+    from granwall.execute import liggghts_engine
+
+    exe = exe or liggghts_engine.executable()
+    if not exe:
+        raise RunError("-", "setup", "no LIGGGHTS executable (apt-get install liggghts, or name it with --lmp)")
+    argv = [exe, "-in", deck, "-log", LOG, "-screen", "/dev/null"]  # LIGGGHTS 3.8 writes to a NULL screen: segfault
+    if mpi <= 1:
+        return argv
+    launch = launcher or liggghts_engine.mpirun_executable()
+    if launch.endswith("srun"):
+        return [launch, "-n", str(mpi), *argv]
+    return [launch, "--allow-run-as-root", "--oversubscribe", "-np", str(mpi), *argv]
 
 
 def _batch_job() -> dict | None:
@@ -80,10 +117,11 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
     """Run the deck in ``folder`` (its own, or ``deck``, e.g. a resume deck) to the end;
     update and return its manifest. The caller holds the folder's lock."""
     m = folder.manifest()
-    argv = command(deck or m.deck, mpi, omp, launcher, lmp)
-    env = engine.subprocess_env() | {"OMP_NUM_THREADS": str(omp)}
+    engine_name = getattr(folder.params(), "engine", "lammps")
+    argv = command(deck or m.deck, mpi, omp, launcher, lmp, engine_name)
+    env = _engine_env(engine_name) | {"OMP_NUM_THREADS": str(omp)}
     m = folder.update(status="running", started=now(), command=argv, mpi_ranks=mpi, omp_threads=omp,
-                      versions=versions(lmp), pid=None, error=None, batch_job=_batch_job(), finished=None)
+                      versions=versions(lmp, engine_name), pid=None, error=None, batch_job=_batch_job(), finished=None)
     folder.keep_log("interrupted")  # an interrupted earlier try: keep its log
     follower = LogFollower(folder.log)
     t0 = time.monotonic()
@@ -98,33 +136,27 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
     return _finish(folder, follower.poll(), proc.returncode, time.monotonic() - t0)
 
 
-def stage_results(folder: RunFolder, dt: float) -> list[dict]:
+def stage_results(merged: LogState, dt: float) -> list[dict]:
     """The stages over every log of the run, each with the wall's travel (d) at its end."""
-    from granwall.execute.resume import merged_stages
-
     out, travel = [], 0.0
-    for rec in merged_stages(folder.logs()):
+    for rec in merged.stages:
         row = rec.to_dict(dt)
         travel = float(row.get("wall_dz", travel))
         out.append(row | {"travel": travel})
     return out
 
 
-def log_warnings(folder: RunFolder) -> list[str]:
-    """Every distinct LAMMPS WARNING line of the run's logs, in order."""
-    seen: dict[str, None] = {}
-    for log in folder.logs():
-        for w in getattr(parse_log(log), "warnings", []):
-            seen.setdefault(w, None)
-    return list(seen)
-
-
 def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Manifest:
+    from granwall.execute.resume import merged_log
+
     m = folder.manifest()
-    stages = stage_results(folder, m.timestep)
+    merged = merged_log(folder.logs())
+    merged.base = merged.base or _packing_base(folder, m)
+    stages = stage_results(merged, m.timestep)
     changes = dict(stages=stages, finished=now(), pid=None, wall_seconds=round(seconds + m.earlier_wall_seconds, 2),
                    not_quiescent=[s["label"] for s in stages if s.get("quiescent") is False],
-                   warnings=log_warnings(folder), base=getattr(state, "base", None) or m.base)
+                   warnings=merged.warnings, base=merged.base or None,
+                   flags=run_flags(merged, folder.params().particles.diameter))
     if rc == 0 and state.done:
         return folder.update(status="done", outputs=folder.record_outputs(), **changes)
     stage = state.current.label if state.current and not state.current.done else "setup"
@@ -132,6 +164,16 @@ def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Mani
     folder.update(status="failed", error={"stage": stage, "step": state.step, "reason": reason}, **changes)
     folder.keep_log("failed")
     raise RunError(m.name, stage, f"{reason} (step {state.step}; see {folder.path})")
+
+
+def _packing_base(folder: RunFolder, m: Manifest) -> dict:
+    """A motion run's base, as its packing's manifest recorded it ({} if unknown)."""
+    if not m.packing:
+        return {}
+    try:
+        return RunFolder(folder.path.parent / m.packing).manifest().base or {}
+    except RunFolderError:
+        return {}
 
 
 def _tail(path: Path, lines: int = 3) -> str:

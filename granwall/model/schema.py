@@ -261,6 +261,8 @@ class ProfilesObs(Strict):
 
     slab: Real = Field(1.0, gt=0, le=MAX_HEIGHT, description="slab thickness dz (d)")
     every: Real = Field(10.0, gt=0, le=MAX_TIME, description="interval between profiles during wall movement (tau)")
+    samples: int = Field(20, ge=1, le=1000, description="evaluations averaged into each profile while the wall "
+                                                       "moves, spread evenly over the last interval (1: a snapshot)")
 
 
 class ContactsObs(Strict):
@@ -291,12 +293,16 @@ class Scene(Strict):
         min_length=1, max_length=MAX_STAGES,
     )
     observe: Observe = Observe()
+    engine: Literal["lammps", "liggghts"] = Field(
+        "lammps", description="the simulation engine the decks are rendered for: 'lammps' (granwall's "
+        "pinned LAMMPS) or 'liggghts' (LIGGGHTS 3.8, templates/liggghts/; docs/engines.md)")
 
     @model_validator(mode="after")
     def _check_scene(self):
         _check_geometry(self)
         _check_protocol(self.protocol)
         _check_timestep(self)
+        _check_engine(self)
         return self
 
     @property
@@ -379,6 +385,33 @@ def _check_protocol(protocol: list) -> None:
         raise ValueError(f"protocol: the first stage must be 'fill' (got '{kinds[0]}')")
     if "move_wall" in kinds and "settle" not in kinds[: kinds.index("move_wall")]:
         raise ValueError("protocol: a 'settle' stage must come between 'fill' and the first 'move_wall'")
+
+
+#: Most slabs a LIGGGHTS profile may have (one atom variable per slab and quantity).
+LIGGGHTS_MAX_SLABS = 2000
+
+
+def _check_engine(scene: Scene) -> None:
+    """Refuse, with the reason, what a LIGGGHTS 3.8 deck cannot do (docs/engines.md)."""
+    if scene.engine != "liggghts":
+        return
+    refusals = [
+        (scene.contact.model == "hertz", "contact.model = 'hertz'", "granwall's LIGGGHTS decks render Hookean "
+         "contacts only (hooke/stiffness); LIGGGHTS' hertz/stiffness is parametrised differently; use 'hooke'"),
+        (scene.container.wall_backend == "region", "container.wall_backend = 'region'", "LIGGGHTS has no "
+         "wall/gran/region; its side wall is the zcylinder primitive: use 'auto' or 'zcylinder'"),
+        (scene.base.layout == "random", "base.layout = 'random'", "LIGGGHTS' create_atoms random has no overlap "
+         "check; use the 'lattice' base"),
+        (any(isinstance(s, Quiesce) and s.rattlers == "quench" for s in scene.protocol),
+         "protocol rattlers = 'quench'", "the LIGGGHTS deck offers 'exclude' and 'report' only"),
+    ]
+    if scene.observe.profiles and _has_fill(scene):
+        slabs = math.ceil((scene.fill.height + scene.particles.diameter) / scene.observe.profiles.slab)
+        refusals.append((slabs > LIGGGHTS_MAX_SLABS, f"observe.profiles.slab = {scene.observe.profiles.slab:g} d",
+                         f"{slabs} slabs; a LIGGGHTS profile has at most {LIGGGHTS_MAX_SLABS} (one variable per slab)"))
+    for refused, what, why in refusals:
+        if refused:
+            raise ValueError(f"{what} with engine = 'liggghts': {why}")
 
 
 def _check_timestep(scene: Scene) -> None:
