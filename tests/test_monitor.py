@@ -35,7 +35,8 @@ def test_follower_reads_a_growing_log_and_errors(tmp_path: Path):
     head, tail = LOG.split("Loop time")
     log.write_text(head)
     state = follower.poll()
-    assert progress(state) == ("fill", 0.25)  # 250 of 1000 grains inserted
+    assert progress(state) == ("fill", 0.1)  # by simulated time: step 50000 of max_steps 500000
+    assert progress(state, {"fill": 100000}) == ("fill", 0.5)  # of an expected 100000 steps
     log.write_text(head + "Loop time" + tail + "ERROR: Lost atoms: original 1021 current 1020 (src/thermo.cpp:494)\n")
     state = follower.poll()
     assert state.error.startswith("ERROR: Lost atoms") and state.current.label == "settle"

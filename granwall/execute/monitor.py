@@ -149,17 +149,20 @@ def _number(text: str) -> float:
         return float("nan")
 
 
-def progress(state: LogState) -> tuple[str, float]:
-    """(stage label, fraction of that stage done); fill progresses by grains inserted."""
+def progress(state: LogState, expected_steps: dict[str, int] | None = None) -> tuple[str, float]:
+    """(stage label, fraction of that stage done) by simulated time: the steps the stage has run
+    over the steps it is expected to take, ``expected_steps[label]`` if given (e.g. the plan's
+    pour duration, granwall.model.plan.fill_steps), else its ``max_steps`` (a fill's max_time, a
+    quiescence stage's cap, a move's duration), not by grains inserted (fix pour adds each
+    batch at once, so that count jumps ahead of the time the pour takes)."""
     stage = state.current
     if stage is None:
         return ("setup", 0.0)
     if stage.done:
         return (stage.label, 1.0)
-    if stage.label == "fill":
-        return ("fill", min(1.0, state.thermo.get("v_n_mobile", 0.0) / max(stage.target, 1)))
+    total = (expected_steps or {}).get(stage.label) or stage.max_steps
     done = max(0, state.step - stage.begin_step)
-    return (stage.label, min(1.0, done / max(stage.max_steps, 1)))
+    return (stage.label, min(1.0, done / max(total, 1)))
 
 
 class LogFollower:

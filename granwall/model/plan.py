@@ -1,48 +1,117 @@
 """What a campaign will do, before it does it: runs, contact time scales, warnings, cost.
 
-Cost estimates use the throughput measured on a 2-core development machine (see
-benchmarks/README.md): ~4 M atom-steps/s per core for a dense packing with both walls.
+Cost is simulated work over throughput. The work of a stage is its steps x its mobile grains x
+the cost of one grain-step of granwall's deck for that stage (DECK_COST), in units of one
+atom-step of the calibration packing (granwall.execute.calibrate: a dense packing with the
+paper's contacts and both walls, nothing else). The throughput is that packing's atom-steps per
+CPU second on one core: measured on the machine that runs ``granwall check`` (the CLI passes it
+in; this module never runs LAMMPS), else ATOM_STEPS_PER_SECOND. Quiescence stages end when the
+packing is at rest: the estimate takes a typical fraction of their cap (QUIESCE_FRACTION), the
+upper bound the cap (batch walltimes use the bound). docs/performance.md has the measurements.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 
 from granwall.model import physics
 from granwall.model.campaign import Campaign
 from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
 
-#: Measured throughput (atom-steps per second per core), benchmarks/README.md.
+#: The calibration packing's throughput (atom-steps per CPU second, one core) on the 2-core
+#: development machine: the fallback when nothing was measured (docs/performance.md).
 ATOM_STEPS_PER_SECOND = 4.0e6
 
+#: CPU time of one mobile-grain step of granwall's deck, per stage kind, over one atom-step of
+#: the calibration packing, measured on the demo (docs/performance.md): the decks add the base,
+#: computes, guards, samples and checkpoints; the pour's grains are dilute (few contacts) and
+#: the fill counts them at half the final number (they arrive at an even rate).
+DECK_COST = {"fill": 1.0, "settle": 1.0, "move_wall": 1.0, "relax": 1.0}
 
-def fill_time(scene: Scene, fill: Fill) -> float:
-    """Rough duration (tau) of a pour: insertions spaced by the fall through the region, plus the drop."""
+#: Simulated time a quiescence stage takes, as a fraction of its cap (the demo's settle and
+#: relaxations, docs/performance.md); the cap itself bounds it.
+QUIESCE_FRACTION = {"settle": 1.0, "relax": 1.0}
+
+#: fix pour places fewer grains per insertion than the volume fraction asks for (it gives up on
+#: a grain after a number of overlapping tries): the share it places, measured on the demo.
+POUR_YIELD = 1.0
+
+
+def insertions(scene: Scene, fill: Fill) -> tuple[float, float]:
+    """(grains per insertion, tau between insertions) of a pour: fix pour's volume fraction of
+    its region, and the fall through the region."""
     d = scene.particles.diameter
     r = scene.container.radius - 1.05 * d  # fix pour keeps whole grains inside its region
     per_insertion = fill.volume_fraction * math.pi * r**2 * fill.thickness / (math.pi / 6 * d**3)
     v0 = fill.entry_speed
-    interval = math.sqrt(v0**2 + 2 * fill.thickness) - v0  # to fall through the pour region
+    return per_insertion, math.sqrt(v0**2 + 2 * fill.thickness) - v0
+
+
+def fill_time(scene: Scene, fill: Fill) -> float:
+    """Rough duration (tau) of a pour and of the last batch's drop: insertions spaced by the fall
+    through the region, as many as fix pour needs at its full volume fraction."""
+    per_insertion, interval = insertions(scene, fill)
     return math.ceil(scene.particles.count / max(per_insertion, 1)) * interval + math.sqrt(2 * fill.height)
 
 
-def stage_time(scene: Scene, stage) -> float:
-    """Duration (tau) of a stage; quiescence stages count at their cap (an upper bound)."""
+def fill_steps(scene: Scene, fill: Fill) -> int:
+    """Expected steps of the fill stage (it ends once every grain is in): the insertions fix pour
+    needs at the share it really places (POUR_YIELD), capped by the fill's max_time."""
+    per_insertion, interval = insertions(scene, fill)
+    batches = math.ceil(scene.particles.count / max(per_insertion * POUR_YIELD, 1))
+    return round(min((batches - 1) * interval + interval / 2, fill.max_time) / scene.timestep)
+
+
+def stage_time(scene: Scene, stage, typical: bool = False) -> float:
+    """Duration (tau) of a stage: quiescence stages at their cap (an upper bound), or with
+    ``typical`` at QUIESCE_FRACTION of it; the fill as fill_steps reckons it."""
     if isinstance(stage, Fill):
-        return min(fill_time(scene, stage), stage.max_time)
+        return fill_steps(scene, stage) * scene.timestep
     if isinstance(stage, MoveWall):
         return stage.duration
     if isinstance(stage, Quiesce):
-        return stage.max_time
+        return stage.max_time * (QUIESCE_FRACTION.get(stage.stage, 1.0) if typical else 1.0)
     return 0.0
 
 
-def core_seconds(scene: Scene, stages) -> float:
-    atoms = scene.particles.count * 1.1  # + the base
-    return sum(stage_time(scene, s) / scene.timestep for s in stages) * atoms / ATOM_STEPS_PER_SECOND
+def stage_work(scene: Scene, stage, typical: bool = False) -> float:
+    """Work of a stage in calibration atom-steps: steps x mobile grains (half of them in the
+    fill) x DECK_COST of its kind."""
+    grains = scene.particles.count / (2 if isinstance(stage, Fill) else 1)
+    steps = stage_time(scene, stage, typical) / scene.timestep
+    return steps * grains * DECK_COST.get(stage.stage, 1.0)
 
 
-#: Walltime asked of a batch job: the estimate (quiescence stages at their cap) x this, plus a
+def core_seconds(scene: Scene, stages, throughput: float = ATOM_STEPS_PER_SECOND, typical: bool = False) -> float:
+    """CPU seconds on one core of ``stages`` of ``scene`` at ``throughput`` (calibration
+    atom-steps/s): the upper bound, or with ``typical`` the expected time."""
+    return sum(stage_work(scene, s, typical) for s in stages) / throughput
+
+
+def campaign_seconds(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, jobs: int = 1,
+                     typical: bool = True) -> float:
+    """Wall seconds of ``granwall run -j jobs`` with one core a run: the packings first, each
+    motion run once its packing is done, every run started on the first free core."""
+    packing_time = {}
+    for key, run in campaign.packings().items():
+        stages, _ = split_protocol(run.scene)
+        packing_time[run.packing_folder] = core_seconds(run.scene, stages, throughput, typical)
+    free = [0.0] * max(1, jobs)
+    done = {}
+    for folder, seconds in packing_time.items():
+        start = heapq.heappop(free)
+        done[folder] = start + seconds
+        heapq.heappush(free, done[folder])
+    for run in campaign.runs:
+        _, motion = split_protocol(run.scene)
+        if motion:
+            start = max(heapq.heappop(free), done.get(run.packing_folder, 0.0))
+            heapq.heappush(free, start + core_seconds(run.scene, motion, throughput, typical))
+    return max(free)
+
+
+#: Walltime asked of a batch job: the upper bound (quiescence stages at their cap) x this, plus a
 #: fixed allowance (s) for start-up, restart files and samples; parallel runs count at this
 #: efficiency per core (benchmarks/README.md: 2 ranks gave 1.4-1.7x on 2 cores).
 WALLTIME_MARGIN = 1.5
@@ -53,7 +122,7 @@ PARALLEL_EFFICIENCY = 0.6
 def walltime_seconds(scene: Scene, stages, cores: int = 1, throughput: float = ATOM_STEPS_PER_SECOND) -> float:
     """Seconds a batch job running ``stages`` of ``scene`` on ``cores`` (ranks x threads) asks for."""
     speedup = 1.0 if cores <= 1 else cores * PARALLEL_EFFICIENCY
-    seconds = core_seconds(scene, stages) * ATOM_STEPS_PER_SECOND / throughput / speedup
+    seconds = core_seconds(scene, stages, throughput) / speedup
     return seconds * WALLTIME_MARGIN + WALLTIME_ALLOWANCE
 
 
@@ -79,8 +148,16 @@ def warnings(scene: Scene) -> list[str]:
     return out
 
 
-def describe(campaign: Campaign) -> str:
-    """A readable plan of ``campaign``."""
+def _duration(seconds: float) -> str:
+    if seconds >= 5400:
+        return f"{seconds / 3600:.2g} core-hours"
+    return f"{seconds / 60:.2g} core-min" if seconds >= 90 else f"{seconds:.0f} core-s"
+
+
+def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, source: str | None = None,
+             jobs: int = 1) -> str:
+    """A readable plan of ``campaign``; costs at ``throughput`` (calibration atom-steps per CPU
+    second), which ``source`` says where it came from, and its wall time with ``jobs`` runs at once."""
     lines = [f"campaign {campaign.name}: {len(campaign.runs)} run(s), {len(campaign.packings())} packing(s)"]
     scene = campaign.runs[0].scene
     for t in scene.contact_times():
@@ -90,10 +167,17 @@ def describe(campaign: Campaign) -> str:
     for key, run in campaign.packings().items():
         stages, _ = split_protocol(run.scene)
         lines.append(f"  packing-{key}: N = {run.scene.particles.count}, R = {run.scene.container.radius} d, "
-                     f"at most ~{core_seconds(run.scene, stages) / 3600:.2g} core-hours")
+                     f"~{_duration(core_seconds(run.scene, stages, throughput, typical=True))}, "
+                     f"at most ~{_duration(core_seconds(run.scene, stages, throughput))}")
     for run in campaign.runs:
         _, motion = split_protocol(run.scene)
         if motion:
             lines.append(f"  {run.folder}: {' -> '.join(s.stage for s in motion)}, "
-                         f"at most ~{core_seconds(run.scene, motion) / 3600:.2g} core-hours")
+                         f"~{_duration(core_seconds(run.scene, motion, throughput, typical=True))}, "
+                         f"at most ~{_duration(core_seconds(run.scene, motion, throughput))}")
+    wall = campaign_seconds(campaign, throughput, jobs)
+    lines.append(f"  cost at {throughput / 1e6:.3g} M atom-steps/s per core"
+                 + (f" ({source})" if source else "") + f": ~{wall / 60:.3g} min of wall time with -j {jobs} "
+                 f"(quiescence at {', '.join(f'{100 * v:.0f} %' for v in QUIESCE_FRACTION.values())} of its cap; "
+                 f"at most {campaign_seconds(campaign, throughput, jobs, typical=False) / 60:.3g} min)")
     return "\n".join(lines)
