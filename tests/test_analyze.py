@@ -19,7 +19,8 @@ import pytest
 from granwall.execute import engine
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_atoms, read_pairs, read_profile
-from granwall.deck.render import profile_slabs, render_deck
+from granwall.deck.render import render_deck
+from granwall.model.schema import profile_estimate
 from scenes import write_manifest
 from granwall.analysis.report import analyze
 from granwall.analysis.report_tables import TABLES
@@ -36,7 +37,7 @@ STAGE = re.compile(r"GRANWALL-STAGE (begin|end) (\w+) step (\d+)(.*)")
 
 def stages_from_log(log: Path, dt: float) -> list[dict]:
     """The manifest's stage list, read from the deck's GRANWALL-STAGE lines."""
-    out, current = [], {}
+    out, current, travel = [], {}, 0.0
     for line in log.read_text().splitlines():
         m = STAGE.match(line)
         if not m:
@@ -46,7 +47,9 @@ def stages_from_log(log: Path, dt: float) -> list[dict]:
             continue
         ke = re.search(r"ke_pp (\S+)", m[4])
         ke_pp = float(ke[1]) if ke else None
-        current.update(end_step=int(m[3]), time=int(m[3]) * dt, ke_pp=ke_pp,
+        dz = re.search(r"wall_dz (\S+)", m[4])
+        travel = float(dz[1]) if dz else travel
+        current.update(end_step=int(m[3]), time=int(m[3]) * dt, ke_pp=ke_pp, travel=travel,
                        quiescent=None if ke_pp is None else ke_pp <= 1e-8)
         out.append(current)
     return out
@@ -63,7 +66,7 @@ def run_deck(folder: Path, scene: Scene, kind: str, packing: str | None) -> None
                        stdout=out, stderr=subprocess.STDOUT, check=True, timeout=600)
     write_manifest(folder, kind=kind, packing=packing, status="done", deck=deck.filename,
                    stages=stages_from_log(folder / "log.lammps", scene.timestep), timestep=scene.timestep,
-                   particles=scene.particles.count, profile_slabs=profile_slabs(scene))
+                   particles=scene.particles.count, profile_slabs=profile_estimate(scene)[0])
 
 
 

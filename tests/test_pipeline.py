@@ -106,3 +106,29 @@ def test_mpi_run_through_mpirun_and_plain_lmp(tmp_path):
     assert all(s["loop_seconds"] > 0 for s in m["stages"])
     atoms = read_atoms(tmp_path / camp.runs[0].packing_folder / "settle.atoms.dump")
     assert (atoms[:, 1] == 1).sum() == 60
+
+
+def test_damaged_outputs_are_named_and_left_out(small_run, tmp_path):
+    """A truncated profile and a garbage manifest: analyze names both, analyses the rest."""
+    import shutil
+    import subprocess
+    import sys
+
+    import pandas as pd
+
+    out, camp, _ = small_run
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy, ignore=shutil.ignore_patterns("analysis"))
+    profile = copy / camp.runs[0].folder / "relax.profile.dat"
+    profile.write_text(profile.read_text()[: len(profile.read_text()) // 2])
+    result = subprocess.run([sys.executable, "-m", "granwall", "analyze", str(copy)], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert "relax.profile.dat" in result.stderr and "bytes, the run wrote" in result.stderr
+    runs = pd.read_csv(copy / "analysis" / "runs.csv").set_index("run")
+    assert pd.isna(runs.loc[camp.runs[0].folder].get("janssen_l", float("nan")))  # missing, not wrong
+    assert runs.loc[camp.runs[0].packing_folder, "status"] == "done"
+
+    (copy / camp.runs[0].packing_folder / "manifest.json").write_text("garbage")
+    status = subprocess.run([sys.executable, "-m", "granwall", "status", str(copy)], capture_output=True, text=True)
+    assert status.returncode == 0 and "damaged" in status.stdout and "manifest.json" in status.stdout

@@ -17,9 +17,10 @@ import pandas as pd
 
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
+from granwall.runfolder import DamagedFile
 
 TABLES = ["runs", "profiles", "force_balance", "heights", "fits", "zeta_hist", "zeta_summary",
-          "dz_stats", "dz_hist", "dz_map", "validity", "warnings"]
+          "dz_stats", "dz_hist", "dz_map", "validity", "warnings", "damaged"]
 
 
 class Collector:
@@ -42,17 +43,10 @@ class Collector:
 
 
 def stage_travel(run: Run, label: str) -> float:
-    """Wall displacement Delta z (d) accumulated by the end of stage ``label``."""
-    travel, moves = 0.0, iter(s for s in run.params.get("protocol", []) if s.get("stage") == "move_wall")
-    for s in run.stages:
-        if s.get("kind") == "move_wall" and run.kind == "motion":
-            m = next(moves, None)
-            if m:
-                duration = m["time"] if m.get("time") else m["distance"] / abs(m["wall_velocity"])
-                travel += m["wall_velocity"] * duration
-        if s.get("label") == label:
-            break
-    return travel
+    """Wall displacement Delta z (d) at the end of stage ``label``, as the run's manifest
+    recorded it (the deck's own wall_dz); 0 for a packing run's stages."""
+    stage = run.stage(label) or {}
+    return float(stage.get("travel", 0.0)) if run.kind == "motion" else 0.0
 
 
 def move_start(run: Run) -> int | None:
@@ -66,14 +60,14 @@ def profile_blocks(run: Run):
     v = run.wall_velocity or 0.0
     series = run.file("move_wall", "series.dat")
     if series.exists():
-        blocks = read_profile(series)
+        blocks = read_profile(series, run.profile_slabs)
         start = move_start(run) or blocks[0].step  # the wall starts with the stage, not the first block
         for k, block in enumerate(blocks):
             yield "series", "move_wall", k, block.step, v * (block.step - start) * run.timestep, block.table
     for label in run.labels():
         path = run.file(label, "profile.dat")
         if path.exists():
-            block = read_profile(path)[-1]
+            block = read_profile(path, run.profile_slabs)[-1]
             yield "stage", label, -1, block.step, stage_travel(run, label), block.table
 
 
@@ -233,10 +227,18 @@ def collect(runs: dict[str, Run]) -> Collector:
     for run in sorted(runs.values(), key=lambda r: (r.kind != "packing", r.name)):
         if run.status == "done" and run.params:
             setup = c.setups[run.name] = obs.Setup.from_run(run)
-            analyze_profiles(run, setup, c)
-            analyze_contacts(run, setup, c)
-            analyze_validity(run, setup, c)
-            analyze_motion(run, runs, setup, c)
+            for step in (analyze_profiles, analyze_contacts, analyze_validity):
+                _guarded(c, run, step, run, setup, c)
+            _guarded(c, run, analyze_motion, run, runs, setup, c)
         c.add("runs", run_row(run, c))
         c.add("warnings", [dict(run=run.name, warning=w) for w in run.manifest.get("warnings") or []])
     return c
+
+
+def _guarded(c: Collector, run: Run, step, *args) -> None:
+    """Run one analysis step; a damaged file leaves that step's observables missing for this run
+    (listed in the 'damaged' table) instead of a wrong number."""
+    try:
+        step(*args)
+    except DamagedFile as exc:
+        c.add("damaged", {"run": run.name, "step": step.__name__, "file": exc.path.name, "reason": exc.reason})

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from granwall.execute import engine
-from granwall.execute.monitor import StageRecord, parse_log
+from granwall.execute.monitor import LogState, StageRecord, parse_log
 from granwall.runfolder import RunFolder
 
 #: Seconds a checkpoint may take to be read before it counts as unreadable.
@@ -60,11 +60,15 @@ def latest_checkpoint(folder: RunFolder) -> Checkpoint:
     return Checkpoint(None, None, notes)
 
 
-def merged_stages(logs: list[Path]) -> list[StageRecord]:
-    """Stage records over several logs of one run: first begin, last end, summed loop times."""
-    merged: dict[str, StageRecord] = {}
+def merged_log(logs: list[Path]) -> LogState:
+    """One state over several logs of one run (interrupted tries first): stages with their first
+    begin, last end and summed loop times; the base line; every distinct warning, in order."""
+    merged, out = {}, LogState()
     for log in logs:
-        for rec in parse_log(log).stages:
+        state = parse_log(log)
+        out.base = state.base or out.base
+        out.warnings += [w for w in state.warnings if w not in out.warnings]
+        for rec in state.stages:
             old = merged.get(rec.label)
             if old is None:
                 merged[rec.label] = rec
@@ -72,7 +76,12 @@ def merged_stages(logs: list[Path]) -> list[StageRecord]:
             old.end = rec.end or old.end
             old.loop_seconds += rec.loop_seconds
             old.atom_steps += rec.atom_steps
-    return list(merged.values())
+    out.stages = list(merged.values())
+    return out
+
+
+def merged_stages(logs: list[Path]) -> list[StageRecord]:
+    return merged_log(logs).stages
 
 
 def resume_point(folder: RunFolder, dt: float) -> tuple[dict | None, list[str]]:

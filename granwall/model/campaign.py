@@ -54,7 +54,7 @@ class CampaignFile(BaseModel):
 
 
 @dataclass(frozen=True)
-class Run:
+class StatePoint:
     """One state point: its scene, its folder name and the packing it starts from."""
 
     name: str
@@ -80,26 +80,37 @@ class Run:
 class Campaign:
     name: str
     description: str
-    runs: list[Run]
+    runs: list[StatePoint]
     source: dict
 
-    def packings(self) -> dict[str, Run]:
+    def packings(self) -> dict[str, StatePoint]:
         """One representative run per distinct packing hash (its fill and settle)."""
         return {r.packing_hash: r for r in reversed(self.runs)}
 
 
-def digest(data: Any) -> str:
-    """A short stable hash of JSON-able ``data``."""
-    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:10]
+def digest(data: Any, length: int = 10) -> str:
+    """A short stable hash of JSON-able ``data`` (or of a string)."""
+    text = data if isinstance(data, str) else json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:length]
+
+
+def state_point(scene: Scene) -> dict:
+    """The parameters that name a run: every field that differs from its default (so a new
+    schema field with a default re-keys nothing), protocol stages always by their kind. What
+    a default means is caught by the run's identity (the rendered deck), not by its name."""
+    dump = scene.model_dump(mode="json", exclude_defaults=True)
+    full = scene.model_dump(mode="json")
+    dump["protocol"] = [{"stage": s["stage"]} | d for s, d in zip(full["protocol"], dump.get("protocol") or
+                                                                   [{} for _ in full["protocol"]])]
+    return dump
 
 
 def packing_key(scene: Scene) -> dict:
     """Everything that determines the original packing (not the wall movement)."""
-    dump = scene.model_dump(mode="json")
-    packing_stages, _ = split_protocol(scene)
-    dump["protocol"] = [s.model_dump(mode="json") for s in packing_stages]
-    dump["observe"] = {k: v for k, v in dump["observe"].items() if k != "checkpoint_every"}
+    dump = state_point(scene)
+    n_packing = len(split_protocol(scene)[0])
+    dump["protocol"] = dump["protocol"][:n_packing]
+    dump["observe"] = {k: v for k, v in (dump.get("observe") or {}).items() if k != "checkpoint_every"}
     return dump
 
 
@@ -242,14 +253,14 @@ def _validate_scene(data: dict, source: str, prefix: str = "") -> Scene:
     return scene
 
 
-def _make_run(campaign: str, base: Scene, point: dict, source: str) -> Run:
+def _make_run(campaign: str, base: Scene, point: dict, source: str) -> StatePoint:
     data = base.model_dump(mode="json")
     for path, value in point.items():
         _set_path(data, path, value, source)
     where = ", ".join(f"{p}={v!r}" for p, v in point.items())
     scene = _validate_scene(data, f"{source} (sweep point {where})") if point else base
     name = "_".join([campaign] + [_short(p, v) for p, v in point.items()])
-    return Run(name, scene, digest(scene.model_dump(mode="json")), digest(packing_key(scene)), dict(point))
+    return StatePoint(name, scene, digest(state_point(scene)), digest(packing_key(scene)), dict(point))
 
 
 def _set_path(data: dict, path: str, value: Any, source: str) -> None:
@@ -284,5 +295,5 @@ _SHORT = {"wall_velocity": "v", "time": "t", "distance": "dz", "count": "N", "ra
 
 def _short(path: str, value: Any) -> str:
     key = path.split(".")[-1]
-    text = f"{value:+.0e}" if key == "wall_velocity" else (f"{value:g}" if isinstance(value, float) else str(value))
+    text = f"{value:+g}" if key == "wall_velocity" else (f"{value:g}" if isinstance(value, float) else str(value))
     return re.sub(r"[^A-Za-z0-9.+-]", "", f"{_SHORT.get(key, key)}{text}")
