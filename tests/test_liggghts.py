@@ -405,3 +405,27 @@ def test_which_lammps_walls_hold_mu_wall(tmp_path, which, model, backend):
         f"{which} LAMMPS ({lammps_release(exe)}, {exe}): the {model} wall on {backend} "
         f"{'now holds' if all(held) else 'no longer holds'} Ft = mu_w Fn (up, down: {held}); update WALL_HOLDS "
         "and docs/engines.md")
+
+
+@pytest.mark.parametrize("which", list(EXECUTABLES))
+def test_older_lammps_refuses_commands_of_granwall_decks(tmp_path, which):
+    """granwall's LAMMPS packing deck parsed by each executable (-skiprun): the pinned release
+    takes every command; Debian's 29 Sep 2021 refuses three, so `--lmp` pointing at it must be
+    refused before a run (liggghts_engine.refused_commands names them)."""
+    from granwall.deck import render
+    from granwall.execute import engine
+    from granwall.model.schema import Scene
+
+    exe = lammps_executable(which)
+    if exe is None:
+        pytest.skip(f"no {which} LAMMPS executable here")
+    scene = Scene.model_validate({k: v for k, v in SMALL.items() if k != "engine"})
+    deck = render.render_deck(scene, "packing", {"name": "small", "hash": "0"})
+    (tmp_path / deck.filename).write_text(deck.text)
+    refused = liggghts_engine.refused_commands(exe, tmp_path / deck.filename, env=engine.subprocess_env())
+    words = " | ".join(f"{c} -> {e}" for c, e in refused)
+    if which == "pinned":
+        assert refused == [], f"the pinned LAMMPS refuses: {words}"
+    else:
+        for needed in ("extract_setting", "inputs local", "colname"):
+            assert any(needed in c or needed in e for c, e in refused), f"expected {needed!r} refused: {words}"

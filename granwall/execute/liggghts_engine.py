@@ -115,3 +115,46 @@ def available() -> tuple[bool, str]:
     if missing:
         return False, f"LIGGGHTS {i['version']} at {i['executable']} lacks {', '.join(missing)}"
     return True, i["version"]
+
+
+# ---- a cluster's own LAMMPS (or LIGGGHTS): does it take every command of a deck? -------------
+
+#: Errors that ``-skiprun`` itself causes (no run: computes are never current), not refusals.
+_SKIPRUN_ARTEFACTS = ("Compute used in variable between runs is not current",
+                      "compute cannot be invoked before initialization by a run")
+
+
+def refused_commands(exe: str, deck: str | os.PathLike, env: dict | None = None,
+                     max_tries: int = 25) -> list[tuple[str, str]]:
+    """(command, error line) for every command of the deck file ``deck`` that the executable
+    ``exe`` refuses, found by running it with ``-skiprun`` (every command is parsed and set up,
+    no run is made) in a scratch folder, commenting out each refused command and trying again.
+    Example: Debian's LAMMPS 29 Sep 2021 refuses extract_setting() in a variable, ``compute
+    reduce ... inputs local`` and ``dump_modify ... colname`` of granwall's decks."""
+    import tempfile
+    from pathlib import Path
+
+    lines = Path(deck).read_text().splitlines()
+    refused: list[tuple[str, str]] = []
+    with tempfile.TemporaryDirectory() as scratch:
+        for _ in range(max_tries):
+            (Path(scratch) / "probe.in").write_text("\n".join(lines) + "\n")
+            subprocess.run([exe, "-skiprun", "-in", "probe.in", "-log", "probe.log", "-screen", "none"], cwd=scratch,
+                           env=env, capture_output=True, timeout=300, stdin=subprocess.DEVNULL,
+                           check=False)
+            log = (Path(scratch) / "probe.log").read_text(errors="replace").splitlines()
+            error = next((i for i, line in enumerate(log) if line.startswith("ERROR")), None)
+            if error is None:
+                break
+            command = next((ln for ln in reversed(log[:error]) if ln.strip() and not ln.startswith(("WARNING", " "))), "")
+            index = next((i for i, ln in enumerate(lines) if ln.split()[:3] == command.split()[:3] and ln.split()
+                          and not ln.startswith("#")), None)
+            if not any(a in log[error] for a in _SKIPRUN_ARTEFACTS):
+                refused.append((" ".join(command.split()), log[error].strip()))
+            if index is None:
+                break
+            lines[index] = "# " + lines[index]
+            while lines[index].rstrip().endswith("&") and index + 1 < len(lines):
+                index += 1
+                lines[index] = "# " + lines[index]
+    return refused
