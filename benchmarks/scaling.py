@@ -1,6 +1,7 @@
 """How granwall's runs spread over MPI ranks: the decomposition table and 1-against-2-rank timings.
 
     python benchmarks/scaling.py decomposition [-o runs/bench-decomposition] [--ranks 8 32 64]
+                                               [--stages fill settle move_wall]
     python benchmarks/scaling.py speedup [-o runs/bench-speedup] [--grains 1000 8000]
 
 ``decomposition`` reads the atom imbalance factor (the busiest rank's atoms over the mean) of
@@ -13,6 +14,8 @@ and 75 % of the grains with the next batch of the pour falling in, settle on the
 (the fill stage taken out of the packing deck), move_wall and relax on the full pile's restart
 file in the motion deck. Every stage runs ``--steps`` steps (the fill: ``--fill-steps``), and
 a probe prints the imbalance every ``--every`` steps; the table holds the largest value seen.
+``--stages`` reads only the decks listed (``move_wall``: the motion deck, its relax included),
+e.g. to fill in the cells a run had to leave out.
 
 ``speedup`` runs the motion deck (move_wall at 0.1 d/tau) on the same kind of lattice pile of
 N grains (R = 3 d for 1,000, R = 5 d for 8,000) on 1 and 2 ranks and 1 rank x 2 OpenMP threads,
@@ -223,6 +226,7 @@ def decomposition_table(args) -> int:
     for fraction in args.pour:
         cases.append(("fill", fraction, "packing"))
     cases += [("settle", 1.0, "packing"), ("move_wall", 1.0, "motion")]
+    cases = [case for case in cases if case[0] in args.stages]
     decks = {}
     for stage, fraction, kind in cases:
         restart = build_pile(scene, int(round(fraction * n)), folder, flying=stage == "fill")
@@ -306,6 +310,9 @@ def main() -> int:
     dec.add_argument("--steps", type=int, default=300, help="steps of each settle / move_wall / relax stage")
     dec.add_argument("--fill-steps", type=int, default=1200, help="steps of the pour")
     dec.add_argument("--every", type=int, default=100, help="steps between imbalance readings")
+    dec.add_argument("--stages", nargs="+", default=["fill", "settle", "move_wall"],
+                     choices=["fill", "settle", "move_wall"],
+                     help="decks to read (move_wall: the motion deck, its relax included)")
     spd = sub.add_parser("speedup", help="1 against 2 ranks and 2 threads on the motion deck")
     spd.add_argument("-o", "--output", default="runs/bench-speedup")
     spd.add_argument("--grains", type=int, nargs="+", default=[1000, 8000])

@@ -96,3 +96,27 @@ def test_no_undefined_template_values_and_only_numbers_reach_commands():
 def test_campaign_names_cannot_carry_commands(name):
     with pytest.raises(CampaignError, match="name"):
         campaign.from_dict({"name": name})
+
+
+def test_decks_balance_the_ranks_and_a_two_rank_run_keeps_every_atom(tmp_path):
+    """Every deck reads its rank count and, on more than one rank, cuts the box with rcb where the
+    grains are (docs/performance.md); on 2 real ranks the cut happens and no grain is lost."""
+    from granwall.execute import pipeline
+    from granwall.execute.monitor import parse_log
+
+    from scenes import small_campaign
+
+    for text in decks(scene()):
+        body = "\n".join(commands(text))
+        assert "variable        ranks equal extract_setting(world_size)" in body
+        assert re.search(r'if\s+"\$\{ranks\} > 1" then &\n\s+"comm_style tiled" &\n\s+"balance 1.0 rcb" &\n'
+                         r'\s+"fix decomposition all balance 0 [\d.]+ rcb"', body), body
+    camp = small_campaign(count=60, settle_time=1.0)
+    outcome = pipeline.run_campaign(camp, tmp_path, mpi=2)
+    assert not outcome.failed, outcome.failed
+    log = (tmp_path / camp.runs[0].packing_folder / "log.lammps").read_text()
+    assert re.search(r"initial/final imbalance factor\s*=\s*[\d.]+ [\d.]+", log)  # the rcb balance ran
+    base = int(re.search(r"^(\d+) atoms in group base$", log, re.M)[1])
+    atoms = [int(n) for n in re.findall(r"Loop time of \S+ on 2 procs for \d+ steps with (\d+) atoms", log)]
+    state = parse_log(tmp_path / camp.runs[0].packing_folder / "log.lammps")
+    assert state.stages[0].end["inserted"] == 60 and atoms[-1] == 60 + base  # every grain, on 2 ranks
