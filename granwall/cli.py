@@ -75,11 +75,33 @@ def main():
 
 @main.command()
 @click.argument("campaign", type=click.Path(dir_okay=False))
-def check(campaign):
-    """Validate CAMPAIGN and print its runs, contact time scales and estimated cost."""
+@click.option("-j", "--jobs", default=1, show_default=True, help="runs at once, for the wall-time estimate")
+@click.option("--no-calibrate", is_flag=True, help="estimate at granwall's constant throughput; measure nothing")
+@click.option("--recalibrate", is_flag=True, help="measure this machine's throughput again (ignore the cache)")
+def check(campaign, jobs, no_calibrate, recalibrate):
+    """Validate CAMPAIGN and print its runs, contact time scales and estimated cost.
+
+    The cost uses this machine's throughput: a few seconds of LAMMPS on a small dense packing,
+    measured once per host, LAMMPS and granwall version and cached in
+    ~/.cache/granwall/throughput.json.
+    """
     from granwall.model.plan import describe
 
-    click.echo(describe(_load(campaign)))
+    camp = _load(campaign)
+    rate = _throughput(not no_calibrate, recalibrate)
+    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs))
+
+
+def _throughput(calibrate: bool, refresh: bool = False, measure: bool = True):
+    """This machine's throughput (granwall.execute.calibrate); the constant if LAMMPS fails."""
+    from granwall.execute.calibrate import Throughput, throughput
+    from granwall.model.plan import ATOM_STEPS_PER_SECOND
+
+    try:
+        return throughput(calibrate, refresh, measure=measure)
+    except Exception as exc:  # noqa: BLE001 - any failure of the calibration leaves the constant
+        reason = " ".join(str(exc).split())[:120]
+        return Throughput(ATOM_STEPS_PER_SECOND, f"granwall's constant: the calibration failed: {reason}")
 
 
 @main.command()
@@ -129,15 +151,16 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume, stale, force_outdir, 
     """
     from granwall.execute.pipeline import run_campaign
     from granwall.model.plan import describe
-    from granwall.execute.progress import RunProgress
+    from granwall.execute.progress import expected_steps, live_progress
 
     camp = _load(campaign)
-    click.echo(describe(camp))
+    rate = _throughput(True, measure=False)  # this machine's cached measurement, else the constant
+    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs))
     if dry_run:
         return
     outdir = _outdir(camp, output)
     try:
-        with RunProgress(console) as bar:
+        with live_progress(console, expected_steps(camp)) as bar:
             outcome = run_campaign(camp, outdir, jobs=jobs, mpi=mpi, omp=omp, on_progress=bar.update,
                                    resume=resume, stale=stale, force_outdir=force_outdir,
                                    launcher=launcher, lmp=lmp_exe)

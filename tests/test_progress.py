@@ -78,6 +78,7 @@ def test_fill_progress_and_eta_follow_simulated_time_not_grains():
     assert progress(fill) == ("fill", 0.002)  # of the 5000 tau cap; half the grains do not count
     assert progress(fill, {"fill": 400_000}) == ("fill", 0.25)  # of the plan's pour
     assert stage_eta(30.0, 0.25) == 90.0 and math.isnan(stage_eta(5.0, 0.0))  # too early to say
+    assert math.isnan(stage_eta(80.0, 1.0))  # a pour running past the plan's length: no ETA, not "0 s"
     out, clock = io.StringIO(), Clock()
     lines = LineProgress(out, expected={"packing-x": {"fill": 400_000}}, clock=clock)
     lines.update("packing-x", fill)

@@ -25,8 +25,9 @@ LINE_EVERY = 60.0
 
 
 def stage_eta(elapsed: float, fraction: float) -> float:
-    """Seconds left in a stage that took ``elapsed`` s for ``fraction`` of it (nan: too early to say)."""
-    return elapsed * (1 - fraction) / fraction if fraction > 0.01 else float("nan")
+    """Seconds left in a stage that took ``elapsed`` s for ``fraction`` of it (nan: too early to
+    say, or a stage still running past its expected length, e.g. a pour slower than the plan's)."""
+    return elapsed * (1 - fraction) / fraction if 0.01 < fraction < 1 else float("nan")
 
 
 def _info(state: LogState, eta: float, detail: int) -> str:

@@ -1,13 +1,12 @@
 """What a campaign will do, before it does it: runs, contact time scales, warnings, cost.
 
 Cost is simulated work over throughput. The work of a stage is its steps x its mobile grains x
-the cost of one grain-step of granwall's deck for that stage (DECK_COST), in units of one
-atom-step of the calibration packing (granwall.execute.calibrate: a dense packing with the
-paper's contacts and both walls, nothing else). The throughput is that packing's atom-steps per
-CPU second on one core: measured on the machine that runs ``granwall check`` (the CLI passes it
-in; this module never runs LAMMPS), else ATOM_STEPS_PER_SECOND. Quiescence stages end when the
-packing is at rest: the estimate takes a typical fraction of their cap (QUIESCE_FRACTION), the
-upper bound the cap (batch walltimes use the bound). docs/performance.md has the measurements.
+DECK_COST of its kind (1 for the dense stages: settle, move_wall, relax). The throughput is
+grain-steps per CPU second on one core of granwall's deck in a dense stage: measured on the
+machine that runs ``granwall check`` (granwall.execute.calibrate; the CLI passes it in, this
+module never runs LAMMPS), else ATOM_STEPS_PER_SECOND. Quiescence stages end when the packing is
+at rest: the estimate takes a typical fraction of their cap (QUIESCE_FRACTION), the upper bound
+the cap (batch walltimes use the bound). docs/performance.md has the measurements.
 """
 
 from __future__ import annotations
@@ -19,23 +18,27 @@ from granwall.model import physics
 from granwall.model.campaign import Campaign
 from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
 
-#: The calibration packing's throughput (atom-steps per CPU second, one core) on the 2-core
-#: development machine: the fallback when nothing was measured (docs/performance.md).
+#: Dense-stage throughput of granwall's deck (grain-steps per second per core) on the 2-core
+#: development machine (benchmarks/README.md: 4.0 M atom-steps/s for a dense settle with other
+#: load on the machine): the fallback when nothing was measured (``granwall check --no-calibrate``).
 ATOM_STEPS_PER_SECOND = 4.0e6
 
-#: CPU time of one mobile-grain step of granwall's deck, per stage kind, over one atom-step of
-#: the calibration packing, measured on the demo (docs/performance.md): the decks add the base,
-#: computes, guards, samples and checkpoints; the pour's grains are dilute (few contacts) and
-#: the fill counts them at half the final number (they arrive at an even rate).
-DECK_COST = {"fill": 1.0, "settle": 1.0, "move_wall": 1.0, "relax": 1.0}
+#: CPU time of one mobile-grain step of a stage over one of a dense stage, per stage kind. The
+#: fill counts its grains at half the final number (they arrive at an even rate); its grains are
+#: dilute, with few contacts. Measured on the demo (docs/performance.md: the packing's 72 CPU s
+#: less its settle at the motions' dense rate).
+DECK_COST = {"fill": 0.86, "settle": 1.0, "move_wall": 1.0, "relax": 1.0}
 
-#: Simulated time a quiescence stage takes, as a fraction of its cap (the demo's settle and
-#: relaxations, docs/performance.md); the cap itself bounds it.
-QUIESCE_FRACTION = {"settle": 1.0, "relax": 1.0}
+#: Simulated time a quiescence stage takes, as a fraction of its cap; the cap bounds it. Measured
+#: on the demo (docs/performance.md): settle 23.5 of 40 tau, relax 10.0 and 10.5 of 30 tau (a
+#: 2,000-grain check: settle 20.5 of 40, relax 20.0 of 30: the share varies from run to run).
+QUIESCE_FRACTION = {"settle": 0.6, "relax": 0.35}
 
-#: fix pour places fewer grains per insertion than the volume fraction asks for (it gives up on
-#: a grain after a number of overlapping tries): the share it places, measured on the demo.
-POUR_YIELD = 1.0
+#: fix pour places fewer grains per insertion than its volume fraction asks for (it gives up on a
+#: grain after a number of overlapping tries, and warns "Fewer insertions than requested"): the
+#: mean of the shares measured (docs/performance.md: the demo 91 of 110, 0.83; a 2,000-grain pour
+#: into R = 4 d 137 of 219, 0.63). The pour's length is the least certain part of an estimate.
+POUR_YIELD = 0.73
 
 
 def insertions(scene: Scene, fill: Fill) -> tuple[float, float]:
@@ -76,7 +79,7 @@ def stage_time(scene: Scene, stage, typical: bool = False) -> float:
 
 
 def stage_work(scene: Scene, stage, typical: bool = False) -> float:
-    """Work of a stage in calibration atom-steps: steps x mobile grains (half of them in the
+    """Work of a stage in dense-stage grain-steps: steps x mobile grains (half of them in the
     fill) x DECK_COST of its kind."""
     grains = scene.particles.count / (2 if isinstance(stage, Fill) else 1)
     steps = stage_time(scene, stage, typical) / scene.timestep
@@ -84,8 +87,8 @@ def stage_work(scene: Scene, stage, typical: bool = False) -> float:
 
 
 def core_seconds(scene: Scene, stages, throughput: float = ATOM_STEPS_PER_SECOND, typical: bool = False) -> float:
-    """CPU seconds on one core of ``stages`` of ``scene`` at ``throughput`` (calibration
-    atom-steps/s): the upper bound, or with ``typical`` the expected time."""
+    """CPU seconds on one core of ``stages`` of ``scene`` at ``throughput`` (dense-stage
+    grain-steps/s): the upper bound, or with ``typical`` the expected time."""
     return sum(stage_work(scene, s, typical) for s in stages) / throughput
 
 
@@ -156,7 +159,7 @@ def _duration(seconds: float) -> str:
 
 def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, source: str | None = None,
              jobs: int = 1) -> str:
-    """A readable plan of ``campaign``; costs at ``throughput`` (calibration atom-steps per CPU
+    """A readable plan of ``campaign``; costs at ``throughput`` (dense-stage grain-steps per CPU
     second), which ``source`` says where it came from, and its wall time with ``jobs`` runs at once."""
     lines = [f"campaign {campaign.name}: {len(campaign.runs)} run(s), {len(campaign.packings())} packing(s)"]
     scene = campaign.runs[0].scene
@@ -176,8 +179,10 @@ def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, sour
                          f"~{_duration(core_seconds(run.scene, motion, throughput, typical=True))}, "
                          f"at most ~{_duration(core_seconds(run.scene, motion, throughput))}")
     wall = campaign_seconds(campaign, throughput, jobs)
-    lines.append(f"  cost at {throughput / 1e6:.3g} M atom-steps/s per core"
-                 + (f" ({source})" if source else "") + f": ~{wall / 60:.3g} min of wall time with -j {jobs} "
-                 f"(quiescence at {', '.join(f'{100 * v:.0f} %' for v in QUIESCE_FRACTION.values())} of its cap; "
-                 f"at most {campaign_seconds(campaign, throughput, jobs, typical=False) / 60:.3g} min)")
+    fractions = " / ".join(f"{100 * v:.0f} %" for v in QUIESCE_FRACTION.values())
+    lines.append(f"  cost: ~{wall / 60:.3g} min of wall time with -j {jobs}, at most "
+                 f"{campaign_seconds(campaign, throughput, jobs, typical=False) / 60:.3g} min (settle / relax at "
+                 f"{fractions} of their cap, at the cap for the bound)")
+    lines.append(f"  throughput {throughput / 1e6:.3g} M atom-steps/s per core in a dense stage"
+                 + (f" ({source})" if source else ""))
     return "\n".join(lines)
