@@ -232,9 +232,11 @@ variable        c equal x[1]
 
 SMALL = dict(engine="liggghts", particles={"count": 100}, container={"radius": 3.0},
              protocol=[{"stage": "fill", "height": 20.0, "thickness": 6.0, "volume_fraction": 0.3},
-                       {"stage": "settle", "ke_threshold": 1e-8, "max_time": 40.0}],
+                       {"stage": "settle", "ke_threshold": 1e-8, "max_time": 40.0},
+                       {"stage": "move_wall", "wall_velocity": 0.1, "distance": 0.3},
+                       {"stage": "relax", "ke_threshold": 1e-8, "max_time": 2.0}],
              observe={"thermo_every": 0.5, "profiles": {"slab": 1.0, "every": 1.0},
-                      "contacts": {"at": ["settle"]}, "snapshots": True, "checkpoint_every": 5.0})
+                      "contacts": {"at": ["settle", "move_wall"]}, "snapshots": True, "checkpoint_every": 5.0})
 
 
 @pytest.fixture(scope="module")
@@ -429,3 +431,31 @@ def test_older_lammps_refuses_commands_of_granwall_decks(tmp_path, which):
     else:
         for needed in ("extract_setting", "inputs local", "colname"):
             assert any(needed in c or needed in e for c, e in refused), f"expected {needed!r} refused: {words}"
+
+
+def test_moving_wall_lifts_load_off_the_base(small_fill):
+    """The motion deck from the small fill's restart: the zcylinder wall sliding up at 0.1 d/tau
+    drags the grains it touches upward (the end-of-movement sample is taken before the wall is
+    stopped and its fix re-created), so the base carries less than after settling."""
+    from granwall.analysis.readers import read_atoms
+    from granwall.deck import render
+    from granwall.execute import monitor
+
+    scene, geo, folder, state = small_fill
+    deck = render.render_deck(scene, "motion", {"name": "small-motion", "hash": "0"}, restart="final.restart")
+    assert "primitive type 3 zcylinder 3 0. 0. shear z 0.1" in deck.text
+    (folder / deck.filename).write_text(deck.text)
+    proc = subprocess.run([liggghts_engine.executable(), "-in", deck.filename, "-log", "motion.log", "-screen",
+                           "/dev/null"], cwd=folder, env=liggghts_engine.subprocess_env(), capture_output=True,
+                          text=True, timeout=300, stdin=subprocess.DEVNULL)
+    motion = monitor.parse_log(folder / "motion.log")
+    assert proc.returncode == 0 and motion.done and not motion.error, f"motion deck failed: {motion.error}"
+    settled = next(s for s in state.stages if s.kind == "settle").end["base_load"]
+    moved = next(s for s in motion.stages if s.kind == "move_wall").end["base_load"]
+    assert moved < 0.8 * settled, f"base load {moved:.1f} mg at the end of the movement, {settled:.1f} mg settled"
+    atoms = read_atoms(folder / "move_wall.atoms.dump")
+    touching = atoms[atoms["wall_flag"] > 0]
+    up = (touching["wall_fz"] > 0).mean()
+    assert len(touching) > 10 and touching["wall_fz"].sum() > 0.1 * scene.particles.count and up > 0.6, (
+        f"{len(touching)} wall contacts carry {touching['wall_fz'].sum():.1f} mg upward, {up:.0%} of them pull up")
+    assert (folder / "move_wall.series.dat").exists() and (folder / "move_wall.pairs.dump").exists()
