@@ -13,7 +13,8 @@ from rich.table import Column
 from rich.table import Table
 
 from granwall.execute.monitor import LogState, parse_log, progress
-from granwall.execute.runner import read_json
+from granwall.runfolder import DamagedFile, Identity, Outdir, RunFolder
+from granwall.runfolder.files import JOB, read_json
 
 
 #: Widths (characters) of the bar's fixed columns: stage, percentage, elapsed time; the run
@@ -179,35 +180,60 @@ def _fmt(seconds: float) -> str:
 
 
 def status_table(outdir: Path) -> Table:
-    """One row per run folder under ``outdir``."""
+    """One row per run folder under ``outdir``; runs whose campaign renders them differently
+    today are 'stale', runs the outdir's campaign no longer lists say so."""
+    out = Outdir(outdir)
     table = Table(title=f"granwall runs in {outdir}")
     for col in ("run", "kind", "state", "stage", "progress", "elapsed", "note"):
-        table.add_column(col)
-    for manifest_path in sorted(outdir.glob("*/manifest.json")):
-        table.add_row(*_row(manifest_path.parent, read_json(manifest_path) or {}))
+        table.add_column(col, overflow="fold")
+    current, members = current_identities(out), out.members()
+    for folder in out.folders():
+        row = _row(folder, current.get(folder.name))
+        if members is not None and folder.name not in members:
+            row[-1] = ("not in the campaign now; " + row[-1]).strip("; ")
+        table.add_row(*row)
     return table
 
 
-def alive(pid: int | None) -> bool:
-    """Whether process ``pid`` still runs (a zombie does not)."""
+def current_identities(out: Outdir) -> dict[str, Identity]:
+    """What the outdir's campaign (campaign.json) renders today, by folder name; {} if unknown."""
+    from granwall.execute.pipeline import render_run
+    from granwall.model.campaign import CampaignError, from_dict
+
     try:
-        return bool(pid) and Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] not in "ZX"
-    except (FileNotFoundError, IndexError):
-        return False
+        campaign = from_dict((out.record() or {}).get("source"), source=str(out.path / "campaign.json"))
+    except (CampaignError, DamagedFile):
+        return {}
+    found, packings = {}, {}
+    for run in campaign.runs:
+        if run.packing_folder not in packings:
+            packings[run.packing_folder] = render_run(run, "packing")[1]
+        found[run.packing_folder] = packings[run.packing_folder]
+        if run.has_motion:
+            found[run.folder] = render_run(run, "motion", packings[run.packing_folder])[1]
+    return found
 
 
-def _row(folder: Path, m: dict) -> list[str]:
-    status = m.get("status", "?")
-    if status == "running" and not m.get("batch_job") and not alive(m.get("pid")):
-        status = "interrupted"  # its process is gone: granwall run --resume continues it
-    state = parse_log(folder / "log.lammps") if status == "running" else None
+def _row(folder: RunFolder, current: Identity | None) -> list[str]:
+    status = folder.state(current)
+    if status.startswith("damaged"):
+        return [folder.name, "", "damaged", "", "", "", status.removeprefix("damaged: ")]
+    m = folder.manifest().model_dump(mode="json")
+    state = parse_log(folder.log) if status == "running" else None
     stage, frac = progress(state) if state else ("", 1.0 if status == "done" else 0.0)
-    note = ""
+    notes = []
+    if status == "stale":
+        notes.append("stale: " + ", ".join(RunFolder.stale_parts(folder.manifest(), current)) + " changed")
     if m.get("error"):
-        note = f"{m['error']['stage']}: {m['error']['reason']}"[:80]
+        notes.append(f"{m['error']['stage']}: {m['error']['reason']}"[:80])
     elif m.get("not_quiescent"):
-        note = "not quiescent at cap: " + ", ".join(m["not_quiescent"])
-    job = read_json(folder / "job.json")
+        notes.append("not quiescent at cap: " + ", ".join(m["not_quiescent"]))
+    if m.get("flags"):
+        notes.append("flags: " + "; ".join(m["flags"]))
+    if m.get("warnings"):
+        notes.append(f"{len(m['warnings'])} LAMMPS warning(s): {m['warnings'][0][:60]}")
+    note = "; ".join(notes)
+    job = read_json(folder.file(JOB))
     if job:
         state = job_state(job) if status in ("pending", "missing") else ""
         note = f"{job['scheduler']} job {job['job_id']} {state} {note}".strip()

@@ -37,8 +37,10 @@ def restart_step(path: Path, timeout: float = CHECK_TIMEOUT) -> tuple[int | None
     words = proc.stdout.split()
     if proc.returncode == 0 and len(words) == 2 and words[0] == "step" and words[1].isdigit():
         return int(words[1]), ""
+    lines = (proc.stdout + proc.stderr).splitlines()
+    errors = [ln.strip() for ln in lines if "ERROR" in ln]
     why = f"LAMMPS died with signal {-proc.returncode}" if proc.returncode < 0 else \
-        (proc.stderr.strip().splitlines() or [f"exit code {proc.returncode}"])[-1]
+        (errors or [ln for ln in lines if ln.strip()] or [f"exit code {proc.returncode}"])[-1 if not errors else 0]
     return None, why[:200]
 
 
@@ -137,6 +139,9 @@ def _check(name: str) -> int:
         lmp.command(f"read_restart {name}")
         print(f"step {int(lmp.extract_global('ntimestep'))}")
         return 0
+    except Exception as exc:  # noqa: BLE001 - LAMMPS' own error line is the reason
+        print(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, file=sys.stderr)
+        return 1
     finally:
         lmp.close()
 
