@@ -19,8 +19,6 @@ primitive with ``shear z v_s``), no ``fix pour`` (``insert/rate/region``) and no
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from granwall import __version__
 from granwall.model.schema import Contact, Scene
 
@@ -112,8 +110,6 @@ def pour_context(scene: Scene, geo: dict) -> dict:
     ``volume_fraction`` and the next comes when a grain entering at the top has fallen through it."""
     import math
 
-    from granwall.deck.render import steps
-
     fill = scene.fill
     height = geo["pour_hi"] - geo["pour_lo"]
     v0 = fill.entry_speed
@@ -125,16 +121,21 @@ def pour_context(scene: Scene, geo: dict) -> dict:
             "seeds": prime_seeds(scene.seed)}
 
 
-def render(scene: Scene, kind: str, run: dict, restart: str | None = None, resume: dict | None = None):
-    """The LIGGGHTS ``packing`` or ``motion`` deck of ``scene`` (granwall.deck.render.Deck)."""
+def steps(time: float, dt: float) -> int:
+    """Number of steps (at least 1) covering ``time`` (tau) at step ``dt`` (tau), as the LAMMPS deck counts."""
+    return max(1, int(round(time / dt)))
+
+
+def render(scene: Scene, kind: str, run: dict, plans: list, geo: dict, environment, restart: str | None,
+           resume: dict | None) -> tuple[str, str]:
+    """(file name, text) of the LIGGGHTS ``packing`` or ``motion`` deck of ``scene``.
+
+    granwall.deck.render.render_deck calls it with the stage plans, the geometry and the Jinja
+    environment it made for the LAMMPS deck (so this module does not import it back)."""
     from pathlib import Path
 
-    from granwall.deck import render as lmp
     from granwall.runfolder.files import FINAL_RESTART, MOTION_DECK, PACKING_DECK, RESUME_DECK
 
-    plans = lmp.deck_stages(scene, kind, resume)
-    if resume:
-        restart = resume["checkpoint"]
     first = plans[0]
     moving = first.kind == "move_wall" and first.resume and not first.skip_run
     c, radius = scene.contact, scene.container.radius
@@ -145,15 +146,14 @@ def render(scene: Scene, kind: str, run: dict, restart: str | None = None, resum
 
     walls = {"floor": wall_fix("floor", "mobile", c, "zplane 0.0"),
              "side_wall": wall_fix("side_wall_gran", "mobile", c, side), "moving": moving_wall}
-    geo = lmp.geometry(scene)
     filename = RESUME_DECK if resume else (PACKING_DECK if kind == "packing" else MOTION_DECK)
     title = "packing: pour and settle" if kind == "packing" else "motion: move the side wall and relax"
     if resume:
         title += f" (resumed in {resume['stage']} from {Path(restart).name}, step {resume['step']})"
     deck = {"kind": kind, "filename": filename, "title": title, "restart": restart, "stages": plans,
             "final_restart": FINAL_RESTART,
-            "thermo_steps": lmp.steps(scene.observe.thermo_every, scene.timestep),
-            "checkpoint_steps": lmp.steps(scene.observe.checkpoint_every, scene.timestep)}
+            "thermo_steps": steps(scene.observe.thermo_every, scene.timestep),
+            "checkpoint_steps": steps(scene.observe.checkpoint_every, scene.timestep)}
     context = dict(
         version=__version__, deck=deck, run=run, scene=scene, obs=scene.observe, geo=geo,
         walls=walls | {"initial": moving_wall(first.spec.wall_velocity) if moving else walls["side_wall"]},
@@ -162,8 +162,7 @@ def render(scene: Scene, kind: str, run: dict, restart: str | None = None, resum
         prof={"slabs": slab_count(scene)} if scene.observe.profiles else {},
         pour=pour_context(scene, geo) if kind == "packing" and not resume else {},
     )
-    text = lmp.environment().get_template("liggghts/deck.lig.j2").render(**context)
-    return lmp.Deck(kind, filename, text, plans, restart)
+    return filename, environment.get_template("liggghts/deck.lig.j2").render(**context)
 
 
 def slab_count(scene: Scene) -> int:

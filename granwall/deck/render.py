@@ -185,13 +185,14 @@ def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
     """
     from granwall.deck import styles
 
-    if scene.engine == "liggghts":
-        from granwall.deck import liggghts
-
-        return liggghts.render(scene, kind, run, restart=restart, resume=resume)
     plans = deck_stages(scene, kind, resume)
     if resume:
         restart = resume["checkpoint"]
+    if scene.engine == "liggghts":
+        from granwall.deck import liggghts
+
+        filename, text = liggghts.render(scene, kind, run, plans, geometry(scene), environment(), restart, resume)
+        return Deck(kind, filename, text, plans, restart)
     first = plans[0]
     moving = first.kind == "move_wall" and first.resume and not first.skip_run
     wall = wall_context(scene) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
