@@ -198,7 +198,7 @@ def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
 @click.argument("outdir", type=click.Path())
 def status(outdir):
     """Table of the runs under OUTDIR: stage, progress, state, elapsed time."""
-    from granwall.execute.progress import status_table
+    from granwall.execute.status import status_table
 
     _existing_folder(outdir)
     out = Console()
@@ -220,7 +220,30 @@ def analyze(outdir, output):
         folder = run_analysis(Path(outdir), Path(output) if output else None)
     except RunFolderError as exc:
         _fail(exc)
+    damaged = _damaged(folder)
+    for line in damaged:
+        console.print(f"[bold red]damaged:[/] {escape(line)}", highlight=False, soft_wrap=True)
     click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md)")
+    if damaged:
+        sys.exit(1)
+
+
+def _damaged(analysis: Path) -> list[str]:
+    """One line per damaged file the analysis left out (analysis/damaged.csv) and damaged run."""
+    import pandas as pd
+
+    lines = []
+    for name, column in (("damaged.csv", None), ("runs.csv", "status")):
+        try:
+            df = pd.read_csv(analysis / name)
+        except (FileNotFoundError, pd.errors.EmptyDataError):
+            continue
+        if column is None:
+            lines += [f"{r.run}: {r.file}: {r.reason} ({r.step} left out)" for r in df.itertuples()]
+        else:
+            lines += [f"{r.run}: {r.status.removeprefix('damaged: ')}" for r in df.itertuples()
+                      if str(r.status).startswith("damaged")]
+    return lines
 
 
 RESOURCE_KEYS = ("nodes", "tasks", "cpus_per_task", "walltime", "partition", "account", "launcher", "lmp_exe",

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from granwall.execute import pipeline
-from granwall.model.campaign import CampaignError
 from granwall.runfolder import Outdir, RunFolderError
 from scenes import run_small, small_campaign
 

@@ -17,7 +17,7 @@ import pytest
 from granwall.analysis import readers
 from granwall.deck import render
 from granwall.execute import pipeline
-from granwall.execute.progress import status_table
+from granwall.execute.status import status_table
 from granwall.execute.resume import latest_checkpoint, trim_series
 from granwall.model.campaign import CampaignError
 from granwall.runfolder import DamagedFile, Outdir, RunFolder, RunFolderError

@@ -1,20 +1,14 @@
-"""Live progress of running decks (bars on a terminal, plain lines in a log), and the status
-table of an output folder."""
+"""Live progress of running decks: bars on a terminal, plain lines in a log."""
 
 from __future__ import annotations
 
 import threading
 import time
-from datetime import datetime, timezone
-from pathlib import Path
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Column
-from rich.table import Table
 
-from granwall.execute.monitor import LogState, parse_log, progress
-from granwall.runfolder import DamagedFile, Identity, Outdir, RunFolder
-from granwall.runfolder.files import JOB, read_json
+from granwall.execute.monitor import LogState, progress
 
 
 #: Widths (characters) of the bar's fixed columns: stage, percentage, elapsed time; the run
@@ -163,81 +157,7 @@ def expected_steps(campaign) -> dict[str, dict[str, int]]:
     return out
 
 
-def job_state(job: dict) -> str:
-    """The batch system's word on a queued job ('pending', 'running', 'failed', ...)."""
-    from granwall.execute.scheduler import job_state as query
-
-    try:
-        return query(job["job_id"], job["scheduler"])
-    except (RuntimeError, ValueError, OSError):
-        return "unknown"
-
-
 def _fmt(seconds: float) -> str:
     if seconds != seconds:
         return "--"
     return f"{seconds / 60:.0f} min" if seconds > 90 else f"{seconds:.0f} s"
-
-
-def status_table(outdir: Path) -> Table:
-    """One row per run folder under ``outdir``; runs whose campaign renders them differently
-    today are 'stale', runs the outdir's campaign no longer lists say so."""
-    out = Outdir(outdir)
-    table = Table(title=f"granwall runs in {outdir}")
-    for col in ("run", "kind", "state", "stage", "progress", "elapsed", "note"):
-        table.add_column(col, overflow="fold")
-    current, members = current_identities(out), out.members()
-    for folder in out.folders():
-        row = _row(folder, current.get(folder.name))
-        if members is not None and folder.name not in members:
-            row[-1] = ("not in the campaign now; " + row[-1]).strip("; ")
-        table.add_row(*row)
-    return table
-
-
-def current_identities(out: Outdir) -> dict[str, Identity]:
-    """What the outdir's campaign (campaign.json) renders today, by folder name; {} if unknown."""
-    from granwall.execute.pipeline import render_run
-    from granwall.model.campaign import CampaignError, from_dict
-
-    try:
-        campaign = from_dict((out.record() or {}).get("source"), source=str(out.path / "campaign.json"))
-    except (CampaignError, DamagedFile):
-        return {}
-    found, packings = {}, {}
-    for run in campaign.runs:
-        if run.packing_folder not in packings:
-            packings[run.packing_folder] = render_run(run, "packing")[1]
-        found[run.packing_folder] = packings[run.packing_folder]
-        if run.has_motion:
-            found[run.folder] = render_run(run, "motion", packings[run.packing_folder])[1]
-    return found
-
-
-def _row(folder: RunFolder, current: Identity | None) -> list[str]:
-    status = folder.state(current)
-    if status.startswith("damaged"):
-        return [folder.name, "", "damaged", "", "", "", status.removeprefix("damaged: ")]
-    m = folder.manifest().model_dump(mode="json")
-    state = parse_log(folder.log) if status == "running" else None
-    stage, frac = progress(state) if state else ("", 1.0 if status == "done" else 0.0)
-    notes = []
-    if status == "stale":
-        notes.append("stale: " + ", ".join(RunFolder.stale_parts(folder.manifest(), current)) + " changed")
-    if m.get("error"):
-        notes.append(f"{m['error']['stage']}: {m['error']['reason']}"[:80])
-    elif m.get("not_quiescent"):
-        notes.append("not quiescent at cap: " + ", ".join(m["not_quiescent"]))
-    if m.get("flags"):
-        notes.append("flags: " + "; ".join(m["flags"]))
-    if m.get("warnings"):
-        notes.append(f"{len(m['warnings'])} LAMMPS warning(s): {m['warnings'][0][:60]}")
-    note = "; ".join(notes)
-    job = read_json(folder.file(JOB))
-    if job:
-        state = job_state(job) if status in ("pending", "missing") else ""
-        note = f"{job['scheduler']} job {job['job_id']} {state} {note}".strip()
-    elapsed = f"{m['wall_seconds']:.0f} s" if m.get("wall_seconds") else ""
-    if status == "running" and m.get("started"):
-        elapsed = f"{(datetime.now(timezone.utc) - datetime.fromisoformat(m['started'])).total_seconds():.0f} s"
-    return [folder.name, m.get("kind", ""), status, stage, f"{100 * frac:.0f}%", elapsed, note]

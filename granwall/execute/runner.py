@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 from datetime import datetime, timezone
 from typing import Callable
 
