@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from granwall.deck import liggghts
 from granwall.runfolder import DamagedFile, Outdir, RunFolder
 from granwall.runfolder.files import LOG
 from granwall.runfolder.outdir import ANALYSIS  # noqa: F401 - the analysis folder, re-exported
@@ -234,7 +235,7 @@ def read_log(path: Path) -> pd.DataFrame:
         if words[:1] == ["Step"]:
             if header is not None:
                 frames.append(pd.DataFrame(rows, columns=header))
-            header, rows = words, []
+            header, rows = liggghts.thermo_names(words), []  # LIGGGHTS cuts names: read them as LAMMPS'
             continue
         if header is None:
             continue
@@ -303,6 +304,8 @@ def _dump_frame(path: Path) -> pd.DataFrame:
 def read_pairs(path: Path) -> pd.DataFrame:
     """Pair contacts of a ``dump local`` file: id1 id2 (ints), fn (mg), ftx fty ftz, ft (mg)."""
     pairs = _dump_frame(path)
+    if "c_pair_contacts[1]" in pairs:  # a LIGGGHTS deck's pair dump: its own columns
+        return liggghts.pairs_frame(pairs)
     return pairs.astype({"id1": np.int64, "id2": np.int64})
 
 

@@ -136,7 +136,13 @@ def refused_commands(exe: str, deck: str | os.PathLike, env: dict | None = None,
 
     lines = Path(deck).read_text().splitlines()
     refused: list[tuple[str, str]] = []
-    with tempfile.TemporaryDirectory() as scratch:
+    with tempfile.TemporaryDirectory() as top:
+        # the deck's folder's siblings (a motion deck reads ../packing-*/final.restart), linked
+        for sibling in Path(deck).resolve().parent.parent.iterdir():
+            if sibling.is_dir() and sibling != Path(deck).resolve().parent:
+                (Path(top) / sibling.name).symlink_to(sibling, target_is_directory=True)
+        scratch = Path(top) / "deck"
+        scratch.mkdir()
         for _ in range(max_tries):
             (Path(scratch) / "probe.in").write_text("\n".join(lines) + "\n")
             subprocess.run([exe, "-skiprun", "-in", "probe.in", "-log", "probe.log", "-screen", "none"], cwd=scratch,

@@ -22,6 +22,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from granwall.deck import liggghts
+
 _MARK = re.compile(r"^GRANWALL-STAGE (begin|end) (\S+) (.*)$")
 _DONE = re.compile(r"^GRANWALL-DONE step (\d+)")
 _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
@@ -134,7 +136,7 @@ def _feed(state: LogState, line: str) -> None:
         if m[1] not in state.warnings:
             state.warnings.append(m[1])
     elif _THERMO_HEAD.match(line):
-        state.columns = line.split()
+        state.columns = liggghts.thermo_names(line.split())  # LIGGGHTS cuts names: read them as LAMMPS'
     elif state.columns and line[:1] == " " and line.split() and line.split()[0].isdigit():
         values = line.split()
         if len(values) == len(state.columns):

@@ -121,6 +121,8 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
     engine_name = getattr(folder.params(), "engine", "lammps")
     argv = command(deck or m.deck, mpi, omp, launcher, lmp, engine_name)
     env = _engine_env(engine_name) | {"OMP_NUM_THREADS": str(omp)}
+    if lmp and engine_name == "lammps":
+        _check_executable(m.name, lmp, folder.file(deck or m.deck), env)
     m = folder.update(status="running", started=now(), command=argv, mpi_ranks=mpi, omp_threads=omp,
                       versions=versions(lmp, engine_name), pid=None, error=None, batch_job=_batch_job(), finished=None)
     folder.keep_log("interrupted")  # an interrupted earlier try: keep its log
@@ -135,6 +137,17 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
             if on_progress:
                 on_progress(follower.poll())
     return _finish(folder, follower.poll(), proc.returncode, time.monotonic() - t0)
+
+
+def _check_executable(run: str, lmp: str, deck, env: dict) -> None:
+    """Refuse, before anything runs, a cluster's own LAMMPS that lacks a command of the deck
+    (parsed with -skiprun; e.g. Debian's 29 Sep 2021 release has no extract_setting())."""
+    from granwall.execute.liggghts_engine import refused_commands
+
+    refused = refused_commands(lmp, deck, env)
+    if refused:
+        listed = "; ".join(f"'{cmd}' ({err})" for cmd, err in refused[:3])
+        raise RunError(run, "setup", f"{lmp} cannot run this deck: {listed}")
 
 
 def stage_results(merged: LogState, dt: float) -> list[dict]:
