@@ -67,43 +67,87 @@ def snapshot(panels: list[tuple[str, object]], initial, radius: float, stem: Pat
 
 
 def profiles(curves: list[dict], stem: Path, title: str = "", base_top: float | None = None) -> list[Path]:
-    """Figs. 2-5, 7: sigma_zz against z. Each curve: {z, sigma_zz, label} and optional fit
-    {"janssen": ProfileFit} drawn dotted over its fitted range; the frozen base (z < base_top, d) grey."""
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    """Figs. 2-5, 7: sigma_zz against z. Each curve: {z, sigma_zz, label} and optional ``fit``
+    {model: ProfileFit} with ``fit_model`` naming the one to draw (default "janssen"; None: none):
+    Janssen dotted, Vanel-Clement dashed, over the fitted range, its parameters +- standard errors
+    in the legend; an undetermined fit (fits.undetermined_params) is named, not drawn. The frozen
+    base (z < base_top, d) is grey."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
     if base_top:
         ax.axvspan(0, base_top, color="0.9", zorder=0)
     for c in curves:
         line, = ax.plot(c["z"], c["sigma_zz"], marker="o", ms=2.5, lw=1, label=c["label"])
-        fit = (c.get("fit") or {}).get("janssen")
+        model = c.get("fit_model", "janssen")
+        fit = (c.get("fit") or {}).get(model) if model else None
         if isinstance(fit, fits.ProfileFit):
-            z = np.linspace(fit.z_range[0], fit.fixed["z0"], 100)
-            model = fits.janssen(fit.fixed["z0"] - z, fit.params["janssen_length"], fit.fixed["rho_g"])
-            ax.plot(z, model, ":", color=line.get_color(), lw=1.5,
-                    label=rf"Janssen fit, $l$ = {fit.params['janssen_length']:.3g} $d$, $\kappa$ = {fit.kappa:.2f}")
+            _draw_fit(ax, fit, line.get_color())
     ax.set_xlabel(Z_LABEL)
     ax.set_ylabel(SIGMA_LABEL)
     ax.set_ylim(bottom=0)
     ax.set_title(title, fontsize=10)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6.5)
     return save(fig, stem)
 
 
-def kappa_plot(rows: list[dict], stem: Path) -> list[Path]:
-    """Fig. 6: Janssen length l (d) and kappa against |v_s| (d/tau), up (+z) and down (-z) moves."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5, 5.5), sharex=True)
-    for sign, marker, name in ((1, "o", "up (+z)"), (-1, "v", "down (-z)")):
+FIT_STYLES = {"janssen": ":", "vanel_clement": "--"}
+
+
+def fit_label(fit) -> str:
+    """Legend text of a fit: its form and parameters +- standard errors, or 'undetermined'."""
+    name = {"janssen": "Janssen", "vanel_clement": "Vanel-Clement"}[fit.model]
+    bad = fits.undetermined_params(fit)
+    if bad:
+        names = ", ".join("l" if b == "janssen_length" else b for b in bad)
+        return f"{name} fit undetermined ({names}: standard error > value)"
+    text = rf"{name} fit, $l$ = {fit.params['janssen_length']:.3g} $\pm$ {fit.stderr['janssen_length']:.2g} $d$"
+    if "a" in fit.params:
+        text += rf", $a$ = {fit.params['a']:.3g} $\pm$ {fit.stderr['a']:.2g} $d$"
+    return text + rf", $\kappa$ = {fit.kappa:.2f} $\pm$ {fit.kappa_stderr:.2f}"
+
+
+def _draw_fit(ax, fit, colour) -> None:
+    """The fitted curve over its range up to z0 (a determined fit), or only its legend entry."""
+    if fits.undetermined_params(fit):
+        ax.plot([], [], FIT_STYLES[fit.model], color=colour, lw=0, label=fit_label(fit))
+        return
+    z = np.linspace(fit.z_range[0], fit.fixed["z0"], 100)
+    depth = fit.fixed["z0"] - z
+    if fit.model == "janssen":
+        model = fits.janssen(depth, fit.params["janssen_length"], fit.fixed["rho_g"])
+    else:
+        model = fits.vanel_clement(depth, fit.params["a"], fit.params["janssen_length"], fit.fixed["rho_g"])
+    ax.plot(z, model, FIT_STYLES[fit.model], color=colour, lw=1.5, label=fit_label(fit))
+
+
+#: The paper's Fig. 6 points it gives in numbers (Sec. III): |v_s| (d/tau) -> kappa; l/R = 1/(2 kappa mu_w).
+PAPER_KAPPA = {0.1: 0.44, 5e-4: 0.63}
+
+
+def kappa_plot(rows: list[dict], stem: Path, mu_wall: float = 0.5) -> list[Path]:
+    """Fig. 6: the scaled Janssen length l/R and kappa against |v_s| (d/tau), up (+z) and down (-z)
+    moves, with standard errors; the paper's two quoted values (R = 10 d) as open squares.
+    rows: {wall_velocity, janssen_length, janssen_length_stderr, kappa, kappa_stderr, radius}."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.2, 5.8), sharex=True)
+    for sign, marker, name in ((1, "o", "granwall, up (+z)"), (-1, "v", "granwall, down (-z)")):
         sel = [r for r in rows if np.sign(r["wall_velocity"]) == sign and r.get("janssen_length") is not None]
         if not sel:
             continue
         v = [abs(r["wall_velocity"]) for r in sel]
-        a1.plot(v, [r["janssen_length"] for r in sel], marker, label=name)
-        a2.plot(v, [r["kappa"] for r in sel], marker, label=name)
-    a1.set_ylabel(r"Janssen length $l$ ($d$)")
+        radius = np.array([r.get("radius", np.nan) for r in sel], float)
+        l_err = np.array([r.get("janssen_length_stderr", np.nan) for r in sel], float)
+        a1.errorbar(v, np.array([r["janssen_length"] for r in sel]) / radius, yerr=l_err / radius, fmt=marker,
+                    capsize=2, label=name)
+        a2.errorbar(v, [r["kappa"] for r in sel], yerr=[r.get("kappa_stderr", np.nan) for r in sel], fmt=marker,
+                    capsize=2, label=name)
+    v_paper, k_paper = list(PAPER_KAPPA), np.array(list(PAPER_KAPPA.values()))
+    a1.plot(v_paper, 1.0 / (2.0 * k_paper * mu_wall), "s", mfc="none", color="k", label="paper (R = 10 d)")
+    a2.plot(v_paper, k_paper, "s", mfc="none", color="k", label="paper (R = 10 d)")
+    a1.set_ylabel(r"$l / R$")
     a2.set_ylabel(r"$\kappa = R / 2\mu_w l$")
     a2.set_xlabel(r"$|v_s|$ ($d/\tau$)")
     a2.set_xscale("log")
-    a1.legend(fontsize=8)
-    a1.set_title("after wall movement and relaxation", fontsize=10)
+    a1.legend(fontsize=7)
+    a1.set_title("Fig. 6: after wall movement and relaxation", fontsize=10)
     return save(fig, stem)
 
 
@@ -151,7 +195,8 @@ def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
             ax.plot(centre, h["density"], ZETA_STYLES[region], label=f"{ZETA_NAMES[region]} (n={h['count'].sum()})")
         ax.set_xlabel(r"$\zeta = F_t / \mu F_n$")
         ax.set_title(p["label"], fontsize=9)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
     axes[0][0].set_ylabel(r"$P(\zeta)$")
     return save(fig, stem)
 
@@ -168,7 +213,8 @@ def balance_figure(curves: list[dict], stem: Path, title: str = "", base_top: fl
     ax.set_xlabel(Z_LABEL)
     ax.set_ylabel("vertical force through the plane ($mg$)")
     ax.set_title(title, fontsize=10)
-    ax.legend(fontsize=7)
+    if curves:
+        ax.legend(fontsize=7)
     return save(fig, stem)
 
 

@@ -220,6 +220,24 @@ def fit_vanel_clement(z, sigma_zz, z0, rho_g, radius, mu_wall, z_min=None, z_max
                    rho_g * (popt[0] + popt[1]), sat_err, z, sigma, model(depth, *popt), fixed)
 
 
+def undetermined_params(fit) -> list[str]:
+    """Names of ``fit``'s (a ProfileFit's) fitted parameters whose 1-sigma standard error exceeds
+    the value's magnitude or is not finite: the data do not determine them. Empty: determined.
+    kappa and the saturation stress follow from l (and a), so an undetermined l leaves them
+    undetermined too."""
+    return [name for name, value in fit.params.items()
+            if not (math.isfinite(value) and math.isfinite(fit.stderr[name]) and fit.stderr[name] <= abs(value))]
+
+
+def quality(fit) -> str:
+    """'ok', 'undetermined: <parameters>' (see undetermined_params) or, for an error string (no fit),
+    'no fit: <reason>'."""
+    if isinstance(fit, str):
+        return f"no fit: {fit}"
+    bad = undetermined_params(fit)
+    return "undetermined: " + ", ".join(bad) if bad else "ok"
+
+
 def fit_both(z, sigma_zz, z0, rho_g, radius, mu_wall, z_min=None, z_max=None):
     """Both fits of one profile: {"janssen": ProfileFit, "vanel_clement": ProfileFit}."""
     args = (z, sigma_zz, z0, rho_g, radius, mu_wall, z_min, z_max)

@@ -22,7 +22,7 @@ from granwall.runfolder import RunFolderError
 
 #: Modules whose source enters the fingerprint (a code change re-analyses).
 CODE = ["readers.py", "observables.py", "fits.py", "figures.py", "report.py", "report_tables.py",
-        "report_pages.py"]
+        "report_pages.py", "report_provenance.py", "report_columns.py", "report_paper.py"]
 
 
 def analyze(outdir: Path, out: Path | None = None, force: bool = False) -> Path:
@@ -43,12 +43,13 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False) -> Path:
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()
     from granwall.analysis.report_pages import write_pages  # noqa: PLC0415 - heavy imports only when there is work
+    from granwall.analysis.report_provenance import provenance  # noqa: PLC0415
     from granwall.analysis.report_tables import collect  # noqa: PLC0415
 
     try:
         c = collect(runs)
         figs = draw(c, staging)
-        frames = c.frames()
+        frames = c.frames() | {"provenance": provenance(runs)}
         files = [p for name, df in frames.items() for p in write_table(df, staging / name)]
         files += write_pages(frames, figs, staging)
         publish(staging, out, files + figs, stamp)
@@ -58,8 +59,11 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False) -> Path:
 
 
 def fingerprint(runs) -> str:
-    """sha256 over each run file's name, size and mtime, and the analysis code's source."""
-    h = hashlib.sha256()
+    """sha256 over each run file's name, size and mtime, the analysis code's source and the git
+    commit of the code (the report names it)."""
+    from granwall.analysis.report_provenance import git_commit  # noqa: PLC0415
+
+    h = hashlib.sha256(git_commit().encode())
     for run in sorted(runs, key=lambda r: r.name):
         for f in sorted(run.path.iterdir()):
             if f.is_file():
@@ -80,12 +84,16 @@ def _up_to_date(out: Path, stamp: str) -> bool:
 
 
 def _safe(name: str) -> str:
-    return "".join(ch if ch.isalnum() or ch in "-_.+" else "_" for ch in name)
+    """A run name as it appears in figure file names (report_paper.file_tag)."""
+    from granwall.analysis.report_paper import file_tag  # noqa: PLC0415
+
+    return file_tag(name)
 
 
 def draw(c, folder: Path) -> list[Path]:
-    """Every figure of report_tables.Collector ``c``: per run (Figs. 1, 2, 8, 10, force balance),
-    then across runs (Figs. 4, 6 and the series)."""
+    """Every figure of report_tables.Collector ``c``: per run (Figs. 1, 2/3/7 profiles, 5, 8/9, 10,
+    force balance), then across runs (Figs. 4, 6, 7 and the series). Profiles carry the fit the
+    paper uses for their state (runs table ``paper_fit``)."""
     from granwall.analysis import figures  # noqa: PLC0415 - matplotlib only when drawing
 
     out = []
@@ -94,20 +102,57 @@ def draw(c, folder: Path) -> list[Path]:
         row, tag = runs[name], _safe(name)
         title = f"{name}: {figures.velocity_text(row.get('wall_velocity'))}"
         out += _profile_figures(c, name, ends, folder, tag, title)
+        out += _fit_figure(c, name, folder, tag)
         if name in c.dz:
             snaps, panels, z0 = c.dz[name]
             band = max(2.0, min(10.0, z0 / 4.0))
             out += figures.snapshot(snaps, snaps[0][1], c.setups[name].radius, folder / f"fig01_snapshot_{tag}", band)
             if panels:
                 out += figures.dz_figure(panels, c.setups[name].radius, folder / f"fig08_dz_{tag}", title)
-        panels = [{"label": f"{name}: {lb}", "hists": h} for lb, h in c.zeta.get(name, {}).items()]
+        panels = [{"label": f"{name}: {lb}{flag_mark(c, name, lb)}", "hists": h}
+                  for lb, h in c.zeta.get(name, {}).items()]
         parent = row.get("packing")
         if panels and parent in c.zeta and row.get("kind") == "motion":
-            panels = [{"label": f"{parent}: {lb} (original)", "hists": h}
+            panels = [{"label": f"{parent}: {lb} (original){flag_mark(c, parent, lb)}", "hists": h}
                       for lb, h in list(c.zeta[parent].items())[-1:]] + panels
         if panels:
             out += figures.zeta_figure(panels, folder / f"fig10_zeta_{tag}")
     return out + _summary_figures(c, folder)
+
+
+def flag_mark(c, run: str, label: str) -> str:
+    """' ⚠F<k>' for a flagged stage-end state (the mark the report's tables give it), else ''."""
+    import pandas as pd  # noqa: PLC0415
+
+    from granwall.analysis.report_paper import marks  # noqa: PLC0415
+
+    found = marks(pd.DataFrame(c.rows["validity"])).get((run, label))
+    return f" ⚠{found[0]} (flagged)" if found else ""
+
+
+def original_end(c, name: str):
+    """(packing name, label, (profile, z0, fits)) of the original packing a motion run starts from."""
+    row = next((r for r in c.rows["runs"] if r["run"] == name), {})
+    parent = row.get("packing")
+    ends = c.ends.get(parent) or {}
+    if row.get("kind") != "motion" or not ends:
+        return None
+    label = list(ends)[-1]
+    return parent, label, ends[label]
+
+
+def _original_curve(c, name: str) -> list[dict]:
+    """The original packing's last stage-end profile as the first curve of a motion run's profiles
+    (the paper's profile 1), with its Vanel-Clement fit."""
+    found = original_end(c, name)
+    if found is None:
+        return []
+    parent, label, (prof, z0, fitted) = found
+    prof = prof[prof["z"] <= z0 + 2.0]
+    return [dict(z=prof["z"], sigma_zz=prof["sigma_zz"], force_stress=prof["force_stress"],
+                 force_balance=prof["force_balance"],
+                 label=f"original packing ({parent}: {label} end){flag_mark(c, parent, label)}",
+                 source="original", fit=fitted, fit_model="vanel_clement")]
 
 
 def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: str) -> list[Path]:
@@ -118,19 +163,51 @@ def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: st
     rows = pd.DataFrame([r for r in c.rows["profiles"] if r["run"] == name])
     if rows.empty:
         return []
+    model = next((r.get("paper_fit") for r in c.rows["runs"] if r["run"] == name), None)
     z_top = max(e[1] for e in ends.values()) + 2.0 if ends else rows["z"].max()
     rows = rows[rows["z"] <= z_top]
-    curves = []
+    curves = _original_curve(c, name)
     for (source, label, block), g in rows.groupby(["source", "label", "block"], sort=False):
         t, travel = g["time_since_move"].iloc[0], g["travel"].iloc[0]
-        text = f"{label} end" if source == "stage" else f"t = {t:.3g} $\\tau$, $\\Delta z$ = {travel:.3g} $d$"
+        text = (f"{label} end{flag_mark(c, name, label)}" if source == "stage"
+                else f"t = {t:.3g} $\\tau$, $\\Delta z$ = {travel:.3g} $d$")
         curves.append(dict(z=g["z"], sigma_zz=g["sigma_zz"], force_stress=g["force_stress"],
                            force_balance=g["force_balance"], label=text, source=source,
-                           fit=ends[label][2] if source == "stage" and label in ends else None))
+                           fit=ends[label][2] if source == "stage" and label in ends else None, fit_model=model))
     base = c.setups[name].base_top
-    out = figures.profiles(curves, folder / f"fig02_profiles_{tag}", title, base)
+    number = figure_number(c, name)
+    out = figures.profiles(curves, folder / f"fig02_profiles_{tag}", f"Fig. {number} style: {title}", base)
     stage_curves = [cv for cv in curves if cv["source"] == "stage"]
     return out + figures.balance_figure(stage_curves, folder / f"balance_{tag}", title, base)
+
+
+def figure_number(c, name: str) -> str:
+    """The paper's figure a run's profiles belong with: 2 (original packing, fast upward), 3
+    (upward slower than 1e-3 d/tau), 7 (downward)."""
+    from granwall.analysis.report_paper import SLOW  # noqa: PLC0415
+
+    v = next((r.get("wall_velocity") for r in c.rows["runs"] if r["run"] == name), None)
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "2"
+    return "7" if v < 0 else ("3" if v < SLOW else "2")
+
+
+def _fit_figure(c, name: str, folder: Path, tag: str) -> list[Path]:
+    """Fig. 5 of an upward run: its original packing with the Vanel-Clement fit against the same
+    packing after the movement and relaxation with the Janssen fit."""
+    from granwall.analysis import figures  # noqa: PLC0415
+
+    row = next((r for r in c.rows["runs"] if r["run"] == name), {})
+    ends, found = c.ends.get(name) or {}, original_end(c, name)
+    if found is None or not (row.get("wall_velocity") or 0) > 0 or not ends:
+        return []
+    label = list(ends)[-1]
+    prof, z0, fitted = ends[label]
+    prof = prof[prof["z"] <= z0 + 2.0]
+    curves = _original_curve(c, name) + [dict(z=prof["z"], sigma_zz=prof["sigma_zz"], fit=fitted, fit_model="janssen",
+                                              label=f"after the movement: {label} end{flag_mark(c, name, label)}")]
+    title = f"Fig. 5 style: {name}: {figures.velocity_text(row.get('wall_velocity'))}"
+    return figures.profiles(curves, folder / f"fig05_fits_{tag}", title, c.setups[name].base_top)
 
 
 def downward(row: dict | None) -> bool:
@@ -149,16 +226,21 @@ def _summary_figures(c, folder: Path) -> list[Path]:
     curves = []
     for name, ends in c.ends.items():
         if ends and not downward(runs.get(name)):
-            prof, z0, fitted = ends[list(ends)[-1]]
+            last = list(ends)[-1]
+            prof, z0, fitted = ends[last]
             prof = prof[prof["z"] <= z0 + 2.0]
             curves.append(dict(z=prof["z"], sigma_zz=prof["sigma_zz"], fit=fitted,
-                               label=f"{name}: {figures.velocity_text(runs[name].get('wall_velocity'))}"))
+                               fit_model=runs[name].get("paper_fit"),
+                               label=f"{name}: {figures.velocity_text(runs[name].get('wall_velocity'))}"
+                                     f"{flag_mark(c, name, last)}"))
     if curves:
         out += figures.profiles(curves, folder / "fig04_final_profiles",
-                                "final profiles: original packings and upward moves (downward: fig07)")
-    moved = [r | {"janssen_length": r.get("janssen_l"), "kappa": r.get("janssen_kappa")}
+                                "Fig. 4 style: final profiles, original packings and upward moves (downward: fig07)")
+    moved = [dict(wall_velocity=r["wall_velocity"], janssen_length=r.get("janssen_l"),
+                  janssen_length_stderr=r.get("janssen_l_stderr"), kappa=r.get("janssen_kappa"),
+                  kappa_stderr=r.get("janssen_kappa_stderr"), radius=c.setups[r["run"]].radius)
              for r in c.rows["runs"] if r.get("wall_velocity") and not downward(r) and r.get("janssen_l") is not None
-             and not (isinstance(r.get("janssen_l"), float) and math.isnan(r["janssen_l"]))]
+             and not (isinstance(r.get("janssen_l"), float) and math.isnan(r["janssen_l"])) and r["run"] in c.setups]
     if moved:
         out += figures.kappa_plot(moved, folder / "fig06_kappa")
     label = lambda r: f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"  # noqa: E731

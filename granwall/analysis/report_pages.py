@@ -1,7 +1,11 @@
-"""report.md and report.html of an analysis: the runs table, summaries and every figure.
+"""report.md and report.html of an analysis: provenance, flags, regions, runs, fits, the paper's
+Figs. 1-10 with the paper's values beside granwall's, and what every table column means.
 
-Both pages are built from one list of blocks (heading, paragraph, table, image); report.html
-holds its PNGs inline (base64), report.md links them by file name next to it.
+Both pages are built from one list of blocks (heading, paragraph, key-value list, table, columns,
+image); report.html holds its PNGs inline (base64) and fits a 1,400 px screen (wide tables
+scroll), report.md links the PNGs by file name next to it. A number from a flagged stage-end
+state carries the state's mark (⚠F1, ...), listed with its reasons under "Flags"; a fit whose
+parameter's standard error exceeds its value reads "undetermined". Units: d, τ, mg, mg/d².
 """
 
 from __future__ import annotations
@@ -13,138 +17,385 @@ from pathlib import Path
 
 import pandas as pd
 
-RUN_COLUMNS = {
-    "run": "run", "kind": "kind", "status": "status", "wall_velocity": "v_s (d/tau)", "travel": "Δz (d)",
-    "stage": "stage", "pile_height": "z0 (d)", "packing_fraction": "φ", "sigma_base": "σ_zz base (mg/d²)",
-    "sigma_bottom": "σ_zz bottom 3 d (mg/d²)", "base_load": "base load (mg)", "floor_load": "floor load (mg)",
-    "floor_contacts": "grains on floor", "base_placed": "base grains", "max_overlap": "max overlap (d)",
-    "janssen_l": "Janssen l (d)", "janssen_kappa": "κ", "janssen_rms": "Janssen rms (mg/d²)",
-    "vanel_clement_a": "VC a (d)", "vanel_clement_l": "VC l (d)", "vanel_clement_rms": "VC rms (mg/d²)",
-    "closure_rms": "closure rms", "wall_fraction": "wall share of weight",
-    "zeta_bulk": "⟨ζ⟩ bulk", "zeta_wall": "⟨ζ⟩ wall", "zeta_wall_top": "⟨ζ⟩ wall top",
-    "coulomb_wall": "wall ζ>0.99", "quiescent": "quiescent", "warnings": "LAMMPS warnings", "flags": "flags",
-}
-#: Columns of a fit shown as "undetermined" (not a number) when its ``<model>_fit`` says so.
-FIT_COLUMNS = {"janssen": ["janssen_l", "janssen_kappa", "janssen_rms"],
-               "vanel_clement": ["vanel_clement_a", "vanel_clement_l", "vanel_clement_rms"]}
-CAPTIONS = {
-    "fig01": "Fig. 1 style: side view of the slice |y| < 1 d; grains coloured by initial height band, base blue.",
-    "fig02": "Figs. 2, 3, 7 style: σ_zz (mg/d²) against z (d) at each stage end and series block; "
-             "Janssen fits dotted.",
-    "fig04": "Figs. 4, 5 style: final profiles of the original packings and upward moves with Janssen fits "
-             "(dotted); downward moves are in fig07.",
-    "fig06": "Fig. 6 style: Janssen length l and κ against the wall velocity (upward moves with a determined fit).",
-    "fig07": "Fig. 7 companion, downward moves only: σ_zz in the bottom 3 d and the base load / weight against the "
-             "wall travel and the time since the wall started (log axes; open markers: after relaxation).",
-    "fig08": "Figs. 8, 9 style: δz histograms (grains starting above the bottom cut) and r-z maps of mean δz.",
-    "fig10": "Fig. 10 style: ζ = F_t/μF_n distributions: bulk (solid), wall (dashed), wall top (dot-dashed).",
-    "balance": "Force balance: force through the horizontal plane from the stress (points) and from the "
-               "weight above minus the wall force above (lines), in mg.",
-    "series": "Pile height, σ_zz near the base and packing fraction during the wall movement.",
-}
+from granwall.analysis import report_columns as docs
+from granwall.analysis import report_paper as paper
+from granwall.analysis import report_provenance as provenance
+from granwall.analysis.observables import ZetaRegions
 
+#: The runs table as shown: its columns, in order (those present).
+RUN_COLUMNS = ["run", "kind", "status", "wall_velocity", "travel", "stage", "pile_height", "packing_fraction",
+               "sigma_base", "sigma_bottom", "base_load", "floor_load", "wall_fraction", "closure_rms", "paper_fit",
+               "janssen_fit", "janssen_l", "janssen_kappa", "janssen_rms", "vanel_clement_fit", "vanel_clement_a",
+               "vanel_clement_l", "vanel_clement_rms", "zeta_bulk", "zeta_wall", "zeta_wall_top", "coulomb_wall",
+               "quiescent", "max_overlap", "warnings", "flags"]
+#: Columns that are labels, not measured numbers (never marked).
+LABELS = {"run", "kind", "status", "packing", "stage", "label", "source", "model", "region", "interval", "paper_fit",
+          "janssen_fit", "vanel_clement_fit", "flags", "n_flags", "quiescent", "warnings", "block", "step",
+          "wall_velocity", "travel", "time", "time_since_move", "weight", "z_start_min", "z_image_max", "n",
+          "n_points", "move_time"}
+#: (value column, stderr column) of the runs table's fits; shown as 'value ± error'.
+RUN_FITS = {"janssen_l": ("janssen_fit", "janssen_l_stderr"), "janssen_kappa": ("janssen_fit", "janssen_kappa_stderr"),
+            "vanel_clement_a": ("vanel_clement_fit", "vanel_clement_a_stderr"),
+            "vanel_clement_l": ("vanel_clement_fit", "vanel_clement_l_stderr")}
+FIGURE_NOTES = {
+    1: "granwall: fig01_snapshot_<run>, side views of the slice |y| < 1 d at each stage end; pile height changes "
+       "in the 'upward' table under Fig. 2 (height_move, height_relaxed).",
+    2: "granwall: fig02_profiles_<run> of the original packings and of the upward runs with v_s ≥ 1e-3 d/τ: σ_zz at "
+       "each stage end and series block (each the mean over its sampling interval), the original packing first; "
+       "the paper's fit of each state drawn (Vanel-Clement dashed, Janssen dotted). The 'upward' table below "
+       "gives σ_base before, at its minimum during the movement (with the travel there and scaled by ρgR), at "
+       "the end of the movement and after relaxation.",
+    3: "granwall: fig02_profiles_<run> of the upward runs slower than 1e-3 d/τ; their minimum, the travel at it "
+       "and its scaled value are in the 'upward' table under Fig. 2.",
+    4: "granwall: fig04_final_profiles, the last stage-end profile of every original packing and upward run with "
+       "its paper's fit; final σ_base and height change in the 'upward' table under Fig. 2.",
+    5: "granwall: fig05_fits_<run>, the original packing with its Vanel-Clement fit against the relaxed packing "
+       "with its Janssen fit; κ and l/R in the table below (the paper's R = 10 d; compare l/R).",
+    6: "granwall: fig06_kappa, l/R and κ of the relaxed upward runs with a determined Janssen fit (± standard "
+       "error), the paper's two quoted values as open squares; the numbers are in the table under Fig. 5.",
+    7: "granwall: fig07_downward (σ_zz in the bottom 3 d and the base load against travel and time, log axes) and "
+       "fig02_profiles_<run> of the downward runs; the table below gives the stress near the base before, at the "
+       "end of the movement and after relaxation, and the share of the rise that stays.",
+    8: "granwall: fig08_dz_<run> (δz histograms and r-z maps of the mean δz) of the runs with |v_s| ≥ 1e-3 d/τ; "
+       "the table below gives the mean δz at the wall, 1-2 d in and in the centre, per interval.",
+    9: "granwall: fig08_dz_<run> of the runs with |v_s| < 1e-3 d/τ; numbers in the table under Fig. 8.",
+    10: "granwall: fig10_zeta_<run>, P(ζ) per region at each stage end (the original packing first); the table "
+        "below gives each region's peak, mean and fraction at the Coulomb criterion beside the paper's statement.",
+}
+#: PNG stem prefix -> paper figures it can belong to.
+PREFIXES = {"fig01_snapshot_": (1,), "fig02_profiles_": (2, 3, 7), "fig04_final_profiles": (4,), "fig05_fits_": (5,),
+            "fig06_kappa": (6,), "fig07_downward": (7,), "fig08_dz_": (8, 9), "fig10_zeta_": (10,)}
+OTHER_CAPTIONS = {
+    "balance": "Force balance: vertical force through the horizontal plane from the stress (points) and from the "
+               "weight above minus the wall force above (lines), mg.",
+    "series": "Pile height, σ_zz near the base and packing fraction against the wall travel during the movement.",
+}
+CSS = ("body{font-family:sans-serif;max-width:1360px;margin:auto;padding:0 16px;line-height:1.35}"
+       ".scroll{overflow-x:auto;max-width:100%;margin:6px 0}table{border-collapse:collapse;font-size:12px}"
+       "td,th{border:1px solid #ccc;padding:2px 6px;vertical-align:top;max-width:38em}th{background:#f3f3f3}"
+       "img{max-width:100%;height:auto}figure{margin:10px 0}figcaption{font-size:12px;color:#333}"
+       ".flags{border:2px solid #c33;background:#fff4f4;padding:4px 12px;margin:8px 0}"
+       ".paper{border-left:4px solid #36c;padding-left:8px}.granwall{border-left:4px solid #393;padding-left:8px}"
+       "details{margin:4px 0 12px}summary{cursor:pointer;font-size:12px}")
+
+
+# ---- formatting ------------------------------------------------------------------------------
 
 def _fmt(v) -> str:
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "–"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
+    return paper.num(v)
 
 
-def runs_table(runs: pd.DataFrame) -> pd.DataFrame:
-    """The runs table as shown: an undetermined fit's numbers read "undetermined"."""
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and not (isinstance(v, float) and math.isnan(v))
+
+
+def mark_frame(df: pd.DataFrame, flagged: dict, label_col: str | None) -> pd.DataFrame:
+    """``df`` as text: numbers with 4 significant digits, those of a flagged state (run, label)
+    followed by its mark."""
+    out = df.astype(object).copy()
+    for i, row in df.iterrows():
+        key = (row.get("run"), _state(row.get(label_col)) if label_col else None)
+        for col in df.columns:
+            v = row[col]
+            if col in LABELS or not _is_number(v):
+                out.at[i, col] = _fmt(v) if not isinstance(v, str) else v
+            else:
+                out.at[i, col] = paper.marked(v, key, flagged)
+    return out
+
+
+def _state(label) -> str | None:
+    """The stage-end state of a label or an interval 'a -> b' (its end, b)."""
+    return None if label is None or (isinstance(label, float) and math.isnan(label)) else str(label).split(" -> ")[-1]
+
+
+# ---- tables as shown ------------------------------------------------------------------------
+
+def runs_table(runs: pd.DataFrame, flagged: dict | None = None) -> pd.DataFrame:
+    """The runs table as shown: fits as 'value ± error', an undetermined fit's numbers read
+    "undetermined", a flagged state's numbers marked."""
+    flagged = flagged or {}
     runs = runs.copy()
-    for model, cols in FIT_COLUMNS.items():
-        status = f"{model}_fit"
-        if status not in runs.columns:
+    for col, (status, _) in RUN_FITS.items():
+        if status in runs and col not in runs:  # every fit of that model undetermined: no numbers at all
+            runs[col] = math.nan
+    shown = mark_frame(runs, flagged, "stage")
+    for col, (status, err) in RUN_FITS.items():
+        if col not in runs:
             continue
-        for col in cols:
-            if col in runs.columns:
-                runs[col] = runs[col].astype(object)
-                runs.loc[runs[status] == "undetermined", col] = "undetermined"
+        for i, row in runs.iterrows():
+            bad = row.get(status) == "undetermined"
+            if bad or (_is_number(row[col]) and err in runs):
+                key = (row["run"], row.get("stage"))
+                shown.at[i, col] = paper._mark(paper.with_error(row[col], row.get(err), bad), key, flagged)
     cols = [c for c in RUN_COLUMNS if c in runs.columns]
-    return runs[cols].rename(columns=RUN_COLUMNS)
+    return shown[cols]
+
+
+def fit_summary(fits: pd.DataFrame, prov: pd.DataFrame, flagged: dict) -> pd.DataFrame:
+    """The stage-end fits as shown: parameters ± standard errors, 'undetermined' for a fit whose
+    parameter's error exceeds its value, the paper's fit marked ★."""
+    if fits is None or not len(fits) or "source" not in fits:
+        return pd.DataFrame()
+    radius = {} if prov is None or not len(prov) else dict(zip(prov["run"], prov["radius"]))
+    out = []
+    for row in fits[fits["source"] == "stage"].to_dict("records"):
+        failed = isinstance(row.get("error"), str)
+        bad = paper.undetermined(row, "janssen_length") or (_is_number(row.get("a")) and paper.undetermined(row, "a"))
+        key, r = (row["run"], row["label"]), radius.get(row["run"], math.nan)
+
+        def val(v, e, bad=bad, key=key):
+            return "no fit" if failed else paper._mark(paper.with_error(v, e, bad), key, flagged)
+
+        l, l_err = row.get("janssen_length", math.nan), row.get("janssen_length_stderr", math.nan)
+        out.append({"run": row["run"], "label": row["label"], "model": row["model"],
+                    "paper's fit": "★" if row.get("paper_fit") is True else "",
+                    "l": val(l, l_err), "a": val(row["a"], row.get("a_stderr")) if _is_number(row.get("a")) else "–",
+                    "kappa": val(row.get("kappa"), row.get("kappa_stderr")),
+                    "l/R": val(l / r if _is_number(l) else math.nan, l_err / r if _is_number(l_err) else math.nan),
+                    "saturation_stress": val(row.get("saturation_stress"), row.get("saturation_stress_stderr")),
+                    "rms": paper.marked(row.get("rms"), key, flagged, 3), "n_points": _fmt(row.get("n_points")),
+                    "quality": row.get("quality") or "–"})
+    return pd.DataFrame(out)
+
+
+def regions_table(zeta: pd.DataFrame, heights: pd.DataFrame) -> pd.DataFrame:
+    """Contacts per zeta region at each stage end (rows run, label; columns bulk, wall, wall_top)."""
+    if zeta is None or not len(zeta):
+        return pd.DataFrame()
+    counts = zeta.pivot_table(index=["run", "label"], columns="region", values="n", aggfunc="sum").reset_index()
+    counts.columns.name = None
+    ends = heights[heights["source"] == "stage"][["run", "label", "pile_height"]].rename(columns={"pile_height": "z0"})
+    counts = counts.merge(ends, on=["run", "label"], how="left")
+    cols = ["run", "label", "z0"] + [c for c in ("bulk", "wall", "wall_top") if c in counts]
+    return counts[cols]
+
+
+def regions_text(regions: ZetaRegions = ZetaRegions()) -> str:
+    lo, hi = regions.middle
+    top_lo = regions.top[0]
+    return (f"Heights are fractions f = (z − base top) / (z0 − base top) of the pile above the base. "
+            f"Bulk: grain-grain contacts with both grains at r < R − {regions.wall_margin:g} d and their mean height "
+            f"at {lo:g} ≤ f < {hi:g} (the middle half), ζ = F_t / (μ F_n). Wall: grain-wall contacts at "
+            f"{lo:g} ≤ f < {hi:g}, ζ = F_t / (μ_w F_n) (the paper's 'centre of the pile'). Wall top: grain-wall "
+            f"contacts at f ≥ {top_lo:g} (the top {100 * (1 - top_lo):.0f} %, the paper's 'near the top'). A contact "
+            f"is at the Coulomb criterion when ζ > {regions.coulomb:g}. Contacts with F_n ≤ 0 are left out. The paper "
+            "describes its regions but does not define them; these are granwall's.")
+
+
+# ---- the report's blocks -----------------------------------------------------------------------
+
+def _table(name: str, df: pd.DataFrame) -> list[tuple]:
+    """A table and its columns section."""
+    if df is None or not len(df):
+        return [("p", "(none)")]
+    return [("table", df), ("columns", name, list(df.columns))]
+
+
+def provenance_blocks(frames: dict) -> list[tuple]:
+    prov = frames.get("provenance")
+    if prov is None or not len(prov):
+        return [("h2", "Provenance"), ("p", "(no runs)")]
+    shown = prov[[c for c in ("run", "kind", "status", "packing", "particles", "radius", "timestep", "seed",
+                              "protocol", "stages_run", "engine", "granwall_version", "wall_seconds") if c in prov]]
+    shown = shown.assign(protocol=[provenance.run_part(t, k) for t, k in zip(shown["protocol"], shown["kind"])])
+    return [("h2", "Provenance"),
+            ("p", "Parameters of every run (params.json), its base as built and the engine version (manifest.json); "
+                  "'varies' lists each distinct value. All runs' parameters in full: provenance.csv."),
+            ("kv", provenance.summary(prov)), ("h3", "Each run")] + _table("provenance", shown)
+
+
+def flag_blocks(frames: dict, flagged: dict) -> list[tuple]:
+    """Flags, LAMMPS warnings, damaged files and runs not done: first, in a box."""
+    validity, warnings = frames.get("validity"), frames.get("warnings")
+    damaged, runs = frames.get("damaged"), frames["runs"]
+    n_states = len(validity) if validity is not None else 0
+    fit_only = [] if validity is None or not len(validity) else [
+        (r.run, r.label, r.flags) for r in validity.itertuples(index=False)
+        if r.n_flags > 0 and (r.run, r.label) not in flagged]
+    not_done = runs[runs["status"] != "done"] if len(runs) else runs
+    n_warn = 0 if warnings is None else len(warnings)
+    n_damaged = 0 if damaged is None else len(damaged)
+    out = [("h2", "Flags, warnings and damaged files"),
+           ("box", f"{len(flagged)} of {n_states} stage-end states flagged (their numbers carry the mark below: an "
+                   "artefact until explained, not a result); "
+                   f"{len(fit_only)} more with only an undetermined fit; {n_warn} LAMMPS warning lines in "
+                   f"{0 if not n_warn else warnings['run'].nunique()} runs; {n_damaged} damaged files; "
+                   f"{len(not_done)} runs not done.")]
+    if flagged:
+        rows = [dict(mark=m, run=k[0], state=k[1], reason=why) for k, (m, why) in flagged.items()]
+        out += [("h3", "Flagged states")] + _table("flags", pd.DataFrame(rows))
+    if fit_only:
+        out += [("h3", "States whose only flag is an undetermined fit"),
+                ("p", "Their fits read 'undetermined' in the tables; their other numbers stand.")]
+        out += _table("validity", pd.DataFrame(fit_only, columns=["run", "label", "flags"]))
+    if n_warn:
+        grouped = warnings.groupby(["run", "warning"], sort=False).size().reset_index(name="count")
+        out += [("h3", "LAMMPS warnings")] + _table("warnings", grouped)
+    if n_damaged:
+        out += [("h3", "Damaged files (those analysis steps left out)")] + _table("damaged", damaged)
+    if len(not_done):
+        out += [("h3", "Runs not done (listed only)")] + _table("runs", not_done[["run", "kind", "status"]])
+    return out
+
+
+def figure_blocks(frames: dict, figs: list[Path], flagged: dict) -> list[tuple]:
+    """The paper's Figs. 1-10 in order: caption, the paper's statement, granwall's note, the
+    comparison tables and the granwall figures; then the figures the paper has no match for."""
+    runs = paper._indexed(frames)
+    members = paper.figure_runs(runs)
+    pngs = sorted(p for p in figs if p.suffix == ".png")
+    placed, out = set(), [("h2", "Figures, as the paper's Figs. 1-10")]
+    for number, (caption, statement) in paper.PAPER.items():
+        images = _images_for(number, pngs, members)
+        placed |= set(images)
+        out += [("h3", f"Fig. {number}. {caption}"), ("paper", f"Paper: {statement}"),
+                ("granwall", FIGURE_NOTES[number] + ("" if images else " No granwall figure of this kind in this "
+                                                                       "analysis (no run of that kind)."))]
+        for name, build in paper.TABLES.get(number, []):
+            out += [("p", f"Table '{name}': {docs.TABLES[name]}.")] + _table(name, build(frames, flagged))
+        out += [("img", png, f"{png.stem}: Fig. {number} style. {caption}") for png in images]
+    rest = [p for p in pngs if p not in placed]
+    if rest:
+        out.append(("h3", "Other figures"))
+        for png in rest:
+            caption = next((t for k, t in OTHER_CAPTIONS.items() if png.name.startswith(k)), "")
+            out.append(("img", png, f"{png.stem}: {caption}"))
+    return out
+
+
+def _images_for(number: int, pngs: list[Path], members: dict) -> list[Path]:
+    """The PNGs that go with paper figure ``number``, in the order of its runs."""
+    out = []
+    for prefix, numbers in PREFIXES.items():
+        if number not in numbers:
+            continue
+        if not prefix.endswith("_"):
+            out += [p for p in pngs if p.stem == prefix]
+            continue
+        for run in members.get(number, []):
+            out += [p for p in pngs if p.stem == f"{prefix}{paper.file_tag(run)}"]
+    return out
+
+
+def table_file_blocks(frames: dict) -> list[tuple]:
+    """Every table file with what a row is and every column explained."""
+    out = [("h2", "Table files and their columns"),
+           ("p", "Each table is written as <name>.csv and <name>.parquet next to this report.")]
+    for name, df in frames.items():
+        out += [("h3", f"{name}.csv"), ("p", docs.TABLES.get(name, "") + f" ({len(df)} rows).")]
+        out.append(("columns", name, list(df.columns)) if len(df.columns) else ("p", "(empty)"))
+    return out
 
 
 def blocks(frames: dict[str, pd.DataFrame], figs: list[Path]) -> list[tuple]:
     """The report's content as (kind, payload) blocks."""
     runs = frames["runs"]
+    flagged = paper.marks(frames.get("validity"))
     done = int((runs["status"] == "done").sum()) if len(runs) else 0
-    out = [("h1", "granwall analysis"),
-           ("p", f"{len(runs)} runs, {done} done and analysed (runs not done are listed only). "
-                 "Units: lengths d, times τ, forces mg, stresses mg/d². Closure = rms over the pile interior "
-                 "of (force from the stress − weight above + wall force above) / total weight, on 2 d windows."),
-           ("h2", "Runs"), ("table", runs_table(runs) if len(runs) else runs)]
+    out = [("h1", "granwall analysis: granular packings with moving side walls"),
+           ("p", f"Reproduces {provenance.REFERENCE}. {len(runs)} runs, {done} done and analysed (runs not done are "
+                 "listed only). Units: lengths d, times τ, forces mg, stresses mg/d², energies mgd (d = m = g = 1). "
+                 "Where the paper's R = 10 d differs from granwall's, stresses compare as σ / (ρgR) and lengths "
+                 "as l / R.")]
+    out += provenance_blocks(frames) + flag_blocks(frames, flagged)
+    out += [("h2", "Regions"), ("p", regions_text()), ("p", "Contacts in each region at each stage end:")]
+    out += _table("regions", regions_table(frames.get("zeta_summary"), frames["heights"]))
+    out += [("h2", "Runs"), ("p", "Each run at its last stage end. Fits read 'value ± standard error'; paper_fit "
+                                  "names the fit the paper uses for that state.")]
+    out += _table("runs", runs_table(runs, flagged) if len(runs) else runs)
+    out += [("h2", "Fits"),
+            ("p", "Both forms fitted to every stage-end profile (slabs from 3 d above the base to 1 d below the top, "
+                  "ρg fixed from the measured φ). ★ marks the paper's fit for that state: Vanel-Clement, eq. (2), for "
+                  "the original packing, Janssen, eq. (1), after upward motion; the figures draw that one. A fit "
+                  "whose parameter's standard error exceeds its value is 'undetermined' (its rms is still given). "
+                  "Every series fit: fits.csv.")]
+    out += _table("fit_summary", fit_summary(frames.get("fits"), frames.get("provenance"), flagged))
+    out += figure_blocks(frames, figs, flagged) + _other_tables(frames, flagged) + table_file_blocks(frames)
+    return out
+
+
+def _other_tables(frames: dict, flagged: dict) -> list[tuple]:
+    out = []
     balance = frames["force_balance"]
     if len(balance):
-        cols = ["run", "label", "time", "travel", "closure_rms", "closure_rms_slab", "weight", "wall_fz", "base_load",
-                "floor_load", "floor_contacts", "support_residual"]
-        cols = [c for c in cols if c in balance.columns]
+        cols = [c for c in ("run", "label", "time", "travel", "closure_rms", "closure_rms_slab", "weight", "wall_fz",
+                            "base_load", "floor_load", "floor_contacts", "support_residual") if c in balance.columns]
         out += [("h2", "Force balance at stage ends"),
-                ("p", "Each support measured on its own (mg): wall_fz, the side wall's upward force on the grains; "
-                      "base_load, the force on the frozen base grains (fix freeze); floor_load, the flat floor's "
-                      "(its contacts); support_residual = (weight − wall − base − floor) / weight."),
-                ("table", balance[balance["source"] == "stage"][cols])]
-    validity = frames.get("validity")
-    if validity is not None and len(validity):
-        flagged = validity[validity["n_flags"] > 0]
-        out += [("h2", "Validity"),
-                ("p", f"{len(flagged)} of {len(validity)} stage-end states flagged: an overlap above 1 % of d, a "
-                      "closure rms above 5 % of the weight, a profile dominated by the base (σ_zz near the base or the "
-                      "base load above 1.5 × the hydrostatic stress or the weight), an undetermined fit (standard "
-                      "error above the value), or what the run's log says. Flagged numbers are artefacts until "
-                      "explained, not results."),
-                ("table", flagged[["run", "label", "max_overlap", "flags"]] if len(flagged) else flagged)]
-    warnings = frames.get("warnings")
-    if warnings is not None and len(warnings):
-        out += [("h2", "LAMMPS warnings"), ("table", warnings)]
-    zeta = frames["zeta_summary"]
-    if len(zeta):
-        out += [("h2", "ζ = F_t / μ F_n"), ("table", zeta)]
+                ("p", "Each support measured on its own; at rest weight = wall_fz + base_load + floor_load.")]
+        out += _table("force_balance", mark_frame(balance[balance["source"] == "stage"][cols], flagged, "label"))
     dz = frames["dz_stats"]
     if len(dz):
-        out += [("h2", "Displacements δz (d)"), ("table", dz)]
-    out.append(("h2", "Figures"))
-    for png in sorted(p for p in figs if p.suffix == ".png"):
-        caption = next((t for k, t in CAPTIONS.items() if png.name.startswith(k)), "")
-        out.append(("img", png, f"{png.stem}: {caption}"))
-    out += [("h2", "Tables"), ("p", ", ".join(f"{n}.csv / {n}.parquet" for n in frames))]
+        out += [("h2", "Displacements δz (d)")] + _table("dz_stats", mark_frame(dz, flagged, "interval"))
     return out
+
+
+# ---- rendering -----------------------------------------------------------------------------------
+
+def _cell_md(v) -> str:
+    return (v if isinstance(v, str) else _fmt(v)).replace("|", "\\|").replace("\n", " ")
+
+
+def _md_table(df: pd.DataFrame) -> list[str]:
+    lines = ["| " + " | ".join(_cell_md(str(c)) for c in df.columns) + " |", "|" + "---|" * len(df.columns)]
+    lines += ["| " + " | ".join(_cell_md(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return lines + [""]
+
+
+def _columns_frame(name: str, columns) -> pd.DataFrame:
+    return pd.DataFrame(docs.rows(name, columns), columns=["column", "unit", "meaning"])
 
 
 def markdown(content: list[tuple]) -> str:
     lines = []
     for kind, *payload in content:
-        if kind in ("h1", "h2"):
+        if kind in ("h1", "h2", "h3"):
             lines += ["#" * int(kind[1]) + " " + payload[0], ""]
-        elif kind == "p":
+        elif kind in ("p", "granwall"):
             lines += [payload[0], ""]
+        elif kind == "paper":
+            lines += [f"> {payload[0]}", ""]
+        elif kind == "box":
+            lines += [f"> **⚠ {payload[0]}**", ""]
+        elif kind == "kv":
+            lines += _md_table(pd.DataFrame(payload[0], columns=["what", "value"]))
         elif kind == "table":
-            df = payload[0]
-            lines.append("| " + " | ".join(map(str, df.columns)) + " |")
-            lines.append("|" + "---|" * len(df.columns))
-            lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
-            lines.append("")
+            lines += _md_table(payload[0])
+        elif kind == "columns":
+            lines += [f"*Columns of {payload[0]}:*", ""] + _md_table(_columns_frame(*payload))
         elif kind == "img":
             lines += [f"![{payload[0].stem}]({payload[0].name})", "", f"*{payload[1]}*", ""]
     return "\n".join(lines)
 
 
+def _html_table(df: pd.DataFrame) -> str:
+    text = df.to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.4g}", border=0, escape=True)
+    return f"<div class='scroll'>{text}</div>"
+
+
 def page(content: list[tuple]) -> str:
-    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>granwall analysis</title>",
-             "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse;"
-             "font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%}</style></head><body>"]
+    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'>"
+             "<meta name='viewport' content='width=device-width, initial-scale=1'>"
+             f"<title>granwall analysis</title><style>{CSS}</style></head><body>"]
     for kind, *payload in content:
-        if kind in ("h1", "h2"):
+        if kind in ("h1", "h2", "h3"):
             parts.append(f"<{kind}>{html.escape(payload[0])}</{kind}>")
         elif kind == "p":
             parts.append(f"<p>{html.escape(payload[0])}</p>")
+        elif kind in ("paper", "granwall"):
+            parts.append(f"<p class='{kind}'>{html.escape(payload[0])}</p>")
+        elif kind == "box":
+            parts.append(f"<div class='flags'><p><b>⚠ {html.escape(payload[0])}</b></p></div>")
+        elif kind == "kv":
+            parts.append(_html_table(pd.DataFrame(payload[0], columns=["what", "value"])))
         elif kind == "table":
-            parts.append(payload[0].to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.4g}"))
+            parts.append(_html_table(payload[0]))
+        elif kind == "columns":
+            parts.append(f"<details><summary>Columns of {html.escape(payload[0])} (unit, meaning)</summary>"
+                         f"{_html_table(_columns_frame(*payload))}</details>")
         elif kind == "img":
             data = base64.b64encode(payload[0].read_bytes()).decode()
-            parts.append(f"<figure><img src='data:image/png;base64,{data}' alt='{payload[0].stem}'>"
+            parts.append(f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(payload[0].stem)}'>"
                          f"<figcaption>{html.escape(payload[1])}</figcaption></figure>")
     return "\n".join(parts + ["</body></html>"])
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from granwall.analysis import fits as fitting
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
 from granwall.runfolder import DamagedFile
@@ -55,6 +56,15 @@ def move_start(run: Run) -> int | None:
     return None if stage is None or run.kind != "motion" else int(stage["begin_step"])
 
 
+def paper_model(run: Run) -> str | None:
+    """The fit the paper uses for this run's profiles: Vanel-Clement, eq. (2), for the original
+    packing (Sec. III, Fig. 5a), Janssen, eq. (1), after upward wall motion (Figs. 5, 6); none for
+    a downward move (Fig. 7 shows no fit)."""
+    if run.kind != "motion":
+        return "vanel_clement"
+    return "janssen" if (run.wall_velocity or 0.0) > 0 else None
+
+
 def profile_blocks(run: Run):
     """(source, label, block, step, travel, table) of every series block, then every stage end."""
     v = run.wall_velocity or 0.0
@@ -89,7 +99,8 @@ def analyze_profiles(run: Run, setup: obs.Setup, c: Collector) -> None:
         c.add("heights", key | heights)
         fitted = obs.fit_profile(prof, setup, z0, phi) if math.isfinite(z0) else {}
         for model, fit in fitted.items():
-            c.add("fits", key | ({"model": model, "error": fit} if isinstance(fit, str) else fit.to_dict()))
+            row = {"model": model, "error": fit} if isinstance(fit, str) else fit.to_dict()
+            c.add("fits", key | row | {"quality": fitting.quality(fit), "paper_fit": model == paper_model(run)})
         if source == "stage":
             ends[label] = (prof, z0, fitted)
         if source == "series" or label == "move_wall":
@@ -143,6 +154,11 @@ def analyze_validity(run: Run, setup: obs.Setup, c: Collector) -> None:
         heights = next((r for r in c.rows["heights"] if match(r)), {})
         overlap = stage_overlap(run, label, c)
         flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags)
+        state = run.stage(label) or {}
+        if state.get("quiescent") is False:
+            ke, limit = state.get("ke_pp"), state.get("threshold")
+            flags.append(f"{label} not quiescent: E_k = {ke if ke is not None else math.nan:.3g} mgd per grain > "
+                         f"the threshold {limit if limit is not None else math.nan:.3g} mgd")
         c.add("validity", dict(run=run.name, label=label, max_overlap=overlap, n_flags=len(flags),
                                flags="; ".join(flags)))
 
@@ -197,15 +213,18 @@ def run_row(run: Run, c: Collector) -> dict:
                closure_rms=balance["closure_rms"], wall_fraction=balance["wall_fraction"],
                base_load=balance["base_load"], floor_load=balance["floor_load"],
                floor_contacts=balance["floor_contacts"])
+    row["paper_fit"] = paper_model(run)
     for model, fit in fitted.items():
         if isinstance(fit, str):
             continue
-        row[f"{model}_fit"] = "undetermined" if obs.undetermined(fit) else "ok"
-        if row[f"{model}_fit"] == "ok":  # an undetermined fit gives no numbers
-            row.update({f"{model}_l": fit.params["janssen_length"], f"{model}_kappa": fit.kappa,
-                        f"{model}_rms": fit.rms})
+        determined = not fitting.undetermined_params(fit) and not obs.undetermined(fit)
+        row[f"{model}_fit"] = "ok" if determined else "undetermined"
+        row[f"{model}_rms"] = fit.rms  # how well the form fits, kept for an undetermined fit too
+        if determined:  # an undetermined fit gives no numbers
+            row.update({f"{model}_l": fit.params["janssen_length"], f"{model}_l_stderr": fit.stderr["janssen_length"],
+                        f"{model}_kappa": fit.kappa, f"{model}_kappa_stderr": fit.kappa_stderr})
             if model == "vanel_clement":
-                row["vanel_clement_a"] = fit.params["a"]
+                row.update(vanel_clement_a=fit.params["a"], vanel_clement_a_stderr=fit.stderr["a"])
     validity = next((v for v in c.rows["validity"] if v["run"] == run.name and v["label"] == label), None)
     if validity:
         row.update(max_overlap=validity["max_overlap"], flags=validity["flags"], n_flags=validity["n_flags"])
