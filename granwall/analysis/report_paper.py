@@ -24,12 +24,13 @@ PAPER = {
         "movement and not after it stops; little movement during relaxation."),
     2: ("σ_zz during wall movement at a large velocity, v_s = 1e-2 d/τ (profile 1: the original packing).",
         "The original profile follows Vanel-Clement. After Δz = d the saturation stress has fallen by more than 3× "
-        "to ≈ 11 mg/d² (R = 10 d: σ/(ρgR) ≈ 0.92-0.96), then rises to a steady state by t ≥ 700 τ (Δz = 7 d); "
+        "to ≈ 11 mg/d² at R = 10 d (σ/(ρgR) ≈ 0.92-0.96, derived from the paper's pile height in REPRODUCTION.md), "
+        "then rises to a steady state by t ≥ 700 τ (Δz = 7 d); "
         "the hydrostatic top disappears almost at once; the pile grows ≈ 3 %."),
     3: ("σ_zz during slow wall movement (v_s = 1e-4 and 5e-4 d/τ).",
-        "The stress drops at the base first and the change propagates up the pile; the minimum (≈ 11 mg/d², "
-        "σ/(ρgR) ≈ 0.92-0.96) is reached near Δz ≈ 0.3 d for every v_s, and the stress rises again after "
-        "Δz ≈ 1.6 d; at 5e-4 over 5.7 d the pile grows 3.3 %."),
+        "The stress drops at the base first and the change propagates up the pile; the minimum (≈ 11 mg/d² at "
+        "R = 10 d, σ/(ρgR) ≈ 0.92-0.96 derived) is reached near Δz ≈ 0.3 d for every v_s, and the stress rises "
+        "again after Δz ≈ 1.6 d; at 5e-4 over 5.7 d the pile grows 3.3 %."),
     4: ("σ_zz after moving the wall for 1e3 τ and relaxing, fast and slow walls.",
         "v_s ≥ 1e-3 d/τ: the pile stays 3.7 % taller after relaxation and the larger v_s, the larger the final "
         "saturation stress; v_s < 1e-3: no height change, the packing stays near the minimum saturation stress."),
@@ -120,8 +121,9 @@ def velocity(runs: pd.DataFrame, name: str) -> float | None:
 
 
 def ordered(runs: pd.DataFrame, select) -> list[str]:
-    """Names of the runs ``select(v)`` accepts (v = None for a packing), fastest first."""
-    names = [n for n in runs.index if select(velocity(runs, n))]
+    """Names of the done runs ``select(v)`` accepts (v = None for a packing), fastest first."""
+    done = runs.index if "status" not in runs else runs.index[runs["status"] == "done"]
+    names = [n for n in done if select(velocity(runs, n))]
     return sorted(names, key=lambda n: (velocity(runs, n) is not None, -abs(velocity(runs, n) or 0.0), n))
 
 
@@ -167,7 +169,8 @@ def upward(frames: dict, flagged: dict) -> pd.DataFrame:
     for name in ordered(runs, lambda v: v is not None and v > 0):
         okey, orig = _original(runs, heights, name)
         move, relax = _stage(heights, name, "move_wall"), _stage(heights, name, "relax")
-        series = heights[(heights["run"] == name) & (heights["source"] == "series")].dropna(subset=["sigma_base"])
+        series = (heights[(heights["run"] == name) & (heights["source"] == "series")].dropna(subset=["sigma_base"])
+                  if "source" in heights else heights)
         row = dict(run=name, wall_velocity=num(velocity(runs, name)),
                    travel_total=num(runs.loc[name].get("travel") if "travel" in runs else None))
         row["sigma_orig"] = marked(orig.get("sigma_base"), okey, flagged)
