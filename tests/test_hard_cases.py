@@ -79,7 +79,7 @@ def run(out: Path, raw: dict, sample_every: int | None = None) -> campaign.Campa
     pairs = pipeline.prepare_all(camp, out)
     if sample_every:
         for folder in {f for pair in pairs for f in pair if f is not None}:
-            deck = folder / read_json(folder / "manifest.json")["deck"]
+            deck = folder.file(folder.manifest().deck)
             deck.write_text(RECORD.sub(rf"\1 {sample_every} 1 {sample_every}", deck.read_text()))
     outcome = pipeline.run_campaign(camp, out, jobs=1)
     assert not outcome.failed, outcome.failed
@@ -251,14 +251,13 @@ def test_downward_wall_compacts_the_pile_and_loads_the_base(walls):
     for row in (settled, moved):  # base + side wall carry the weight (the floor, under the base, nothing)
         assert row["v_base_load"] + row["v_wall_fz"] == pytest.approx(weight, rel=0.02)
     before, after = settled["v_base_load"], moved["v_base_load"]
-    # The base layer is loaded far beyond the weight. Its sign is not robust: the wall drags grains
-    # down into the sparse frozen base and wedges them there, against base grains from the side or
-    # from below (measured +1767 mg and -5202 mg on two packings, the wall carrying the rest).
-    assert abs(after) > 2 * weight, f"base load {after} mg after the downward move, {before} before"
-    # Above the base the pile rests as a pile; in the base layer the wall wedges grains it dragged
-    # down into the (sparse, frozen) base against base grains and itself: measured 0.15 d there.
-    # That is the model's physics (a self-locking frictional wedge), not a blow-up, and it stays
-    # below the stability guard's 0.5 d.
+    # The wall's friction, reversed, hands load to the base: more than before the move, and it
+    # stays after relaxation (docs/downward.md: 59-93 % stays). The closed lattice base lets no
+    # grain through, so nothing is wedged in it (the old random base gave +1767 and -5202 mg).
+    assert after > before, f"base load {after} mg after the downward move, {before} before"
+    assert stage(folder, "relax").get("under_base", 0) == 0
+    # Above the base the pile rests as a pile; contacts with the base and the wall stay below the
+    # stability guard's 0.5 d.
     ov = resting_overlaps(folder, "relax", scene)
     above = ov["pair_z"] > scene.base.thickness
     bulk_bound = resting_bound(scene)
@@ -528,7 +527,8 @@ def test_a_blow_up_names_stage_step_and_cause_and_keeps_the_checkpoints(walls, t
     raw = raw_campaign("walls", 200, 25.0, 6.0, settle=40.0, move={"wall_velocity": 0.1, "distance": 0.1}, relax=5.0)
     raw["observe"] = OBSERVE | {"checkpoint_every": 0.25}  # not part of the packing's identity
     camp = campaign.from_dict(raw, source="blow-up")
-    (_, motion), = pipeline.prepare_all(camp, tmp_path)
+    (_, folder), = pipeline.prepare_all(camp, tmp_path)
+    motion = folder.path
     deck = motion / manifest(motion)["deck"]
     begin = re.compile(r'^(print\s+"GRANWALL-STAGE begin relax .*)$', re.M)
     deck.write_text(begin.sub(rf"\1\ntimestep        {bad_dt}", deck.read_text()))

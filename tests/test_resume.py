@@ -127,8 +127,9 @@ def assert_same_analysis(ref: Path, out: Path, tmp_path: Path) -> None:
     from granwall.analysis.report import analyze
 
     a, b = analyze(ref, tmp_path / "ref-analysis"), analyze(out, tmp_path / "out-analysis")
-    tables = sorted(p.name for p in a.glob("*.csv"))
-    assert tables and tables == sorted(p.name for p in b.glob("*.csv"))
+    # provenance.csv says when and how long each run ran: the one table that must differ
+    tables = sorted(p.name for p in a.glob("*.csv") if p.name != "provenance.csv")
+    assert tables and tables == sorted(p.name for p in b.glob("*.csv") if p.name != "provenance.csv")
     for name in tables:
         if (a / name).read_bytes() != (b / name).read_bytes():  # show where
             pd.testing.assert_frame_equal(pd.read_csv(a / name), pd.read_csv(b / name), check_exact=True, obj=name)

@@ -153,13 +153,15 @@ class Run:
     @cached_property
     def log(self) -> pd.DataFrame:
         """Thermo rows of every log of the run (interrupted tries first): for a step printed by
-        two tries, the earlier try's row (the uninterrupted trajectory's) is kept."""
+        two tries the later one is kept, as within one log. A resumed try prints the checkpoint's
+        step after the same fresh force evaluation that the uninterrupted run made there at the
+        start of its next segment, so the rows equal the uninterrupted run's."""
         logs = self.folder.logs() if self.folder is not None else [self.path / LOG]
         frames = [read_log(p) for p in logs if p.exists()]
         frames = [f for f in frames if len(f)]
         if not frames:
             return pd.DataFrame()
-        log = pd.concat(frames, ignore_index=True).drop_duplicates("Step", keep="first")
+        log = pd.concat(frames, ignore_index=True).drop_duplicates("Step", keep="last")
         return log.sort_values("Step").reset_index(drop=True)
 
 

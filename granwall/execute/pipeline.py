@@ -56,13 +56,21 @@ def engine_version(scene) -> str:
     return str(engine.info()["version"])
 
 
-def render_run(run: StatePoint, kind: str, packing: Identity | None = None) -> tuple[render.Deck, Identity]:
-    """The deck of ``run``'s packing or motion, and the identity it gives the run."""
+def render_run(run: StatePoint, kind: str, packing: Identity | None = None,
+               outdir: Path | None = None) -> tuple[render.Deck, Identity]:
+    """The deck of ``run``'s packing or motion, and the identity it gives the run. A packing is
+    shared by state points that differ only in their checkpoint cadence (the packing key leaves
+    it out): an existing packing under ``outdir`` keeps the cadence it was made with."""
     folder = run.packing_folder if kind == "packing" else run.folder
     key = run.packing_hash if kind == "packing" else run.hash
+    scene = run.packing_scene if kind == "packing" else run.scene
+    if kind == "packing" and outdir is not None and (outdir / folder / "params.json").exists():
+        made = (RunFolder(outdir / folder).raw_params().get("observe") or {}).get("checkpoint_every")
+        if made is not None:
+            scene = scene.model_copy(update={"observe": scene.observe.model_copy(update={"checkpoint_every": made})})
     restart = None if kind == "packing" else f"../{run.packing_folder}/{render.FINAL_RESTART}"
-    deck = render.render_deck(run.scene, kind, {"name": folder, "hash": key}, restart=restart)
-    ident = identity(run.scene.model_dump(mode="json"), deck.text, __version__, engine_version(run.scene),
+    deck = render.render_deck(scene, kind, {"name": folder, "hash": key}, restart=restart)
+    ident = identity(scene.model_dump(mode="json"), deck.text, __version__, engine_version(scene),
                      packing.key if packing else None)
     return deck, ident
 
@@ -72,7 +80,7 @@ def prepare(outdir: Path, run: StatePoint, kind: str, stale: StalePolicy = "refu
     """Create (or find) the folder of ``run``'s packing or motion deck: (folder, identity,
     state). Results are never overwritten: a stale run is refused, set aside or kept."""
     folder = RunFolder(outdir / (run.packing_folder if kind == "packing" else run.folder))
-    deck, ident = render_run(run, kind, packing)
+    deck, ident = render_run(run, kind, packing, outdir)
     if not folder.exists():
         return _create(folder, run, kind, deck, ident), ident, "pending"
     m = folder.manifest()
@@ -103,7 +111,8 @@ def _create(folder: RunFolder, run: StatePoint, kind: str, deck: render.Deck, id
                         overrides=run.overrides if kind == "motion" else {}, timestep=run.scene.timestep,
                         particles=run.scene.particles.count, planned_stages=[s.label for s in deck.stages],
                         profile_slabs=profile_estimate(run.scene)[0] if run.scene.observe.profiles else None)
-    return RunFolder.create(folder.path, run.scene, deck.filename, deck.text, manifest)
+    scene = run.packing_scene if kind == "packing" else run.scene
+    return RunFolder.create(folder.path, scene, deck.filename, deck.text, manifest)
 
 
 def prepare_all(campaign: Campaign, outdir: Path, stale: StalePolicy = "refuse",

@@ -22,7 +22,7 @@ def status_table(outdir: Path) -> Table:
     for col in ("run", "kind", "state", "stage", "progress", "elapsed", "note"):
         table.add_column(col, overflow="fold")
     campaign = owner(out)
-    current, members = current_identities(campaign), out.members()
+    current, members = current_identities(campaign, out.path), out.members()
     expected = expected_steps(campaign) if campaign else {}
     for folder in out.folders():
         row = _row(folder, current.get(folder.name), expected.get(folder.name))
@@ -40,7 +40,7 @@ def owner(out: Outdir) -> Campaign | None:
         return None
 
 
-def current_identities(campaign: Campaign | None) -> dict[str, Identity]:
+def current_identities(campaign: Campaign | None, outdir: Path | None = None) -> dict[str, Identity]:
     """What ``campaign`` renders today, by folder name; {} if unknown."""
     from granwall.execute.pipeline import render_run
 
@@ -49,10 +49,10 @@ def current_identities(campaign: Campaign | None) -> dict[str, Identity]:
     found, packings = {}, {}
     for run in campaign.runs:
         if run.packing_folder not in packings:
-            packings[run.packing_folder] = render_run(run, "packing")[1]
+            packings[run.packing_folder] = render_run(run, "packing", outdir=outdir)[1]
         found[run.packing_folder] = packings[run.packing_folder]
         if run.has_motion:
-            found[run.folder] = render_run(run, "motion", packings[run.packing_folder])[1]
+            found[run.folder] = render_run(run, "motion", packings[run.packing_folder], outdir)[1]
     return found
 
 

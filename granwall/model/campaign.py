@@ -72,6 +72,12 @@ class StatePoint:
         return f"packing-{self.packing_hash}"
 
     @property
+    def packing_scene(self) -> Scene:
+        """The scene of the shared packing: the protocol up to the first wall movement (so the
+        packing's deck and identity are the same for every motion that starts from it)."""
+        return self.scene.model_copy(update={"protocol": split_protocol(self.scene)[0]})
+
+    @property
     def has_motion(self) -> bool:
         return bool(split_protocol(self.scene)[1])
 
