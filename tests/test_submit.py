@@ -26,8 +26,10 @@ CAMPAIGN = {
 
 
 def granwall(*args, env=None, check=True) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "granwall", *map(str, args)], capture_output=True, text=True,
-                          env=env, check=check)
+    proc = subprocess.run([sys.executable, "-m", "granwall", *map(str, args)], capture_output=True, text=True,
+                          env=env)
+    assert not check or proc.returncode == 0, f"granwall {' '.join(map(str, args))}: rc {proc.returncode}\n{proc.stderr}"
+    return proc
 
 
 @pytest.fixture

@@ -8,13 +8,12 @@ Units: lengths d, times tau, stiffness mg/d, damping 1/tau, energies mgd.
 from __future__ import annotations
 
 import math
-import subprocess
 from datetime import datetime
-from pathlib import Path
 
 import pandas as pd
 
 import granwall
+from granwall.runfolder.identity import git_commit  # noqa: F401 - re-exported
 
 REFERENCE = ("J. W. Landry and G. S. Grest, “Granular packings with moving side walls”, "
              "Phys. Rev. E 69, 031303 (2004), doi:10.1103/PhysRevE.69.031303")
@@ -23,25 +22,6 @@ PAPER_SETUP = ("N = 50,000 monodisperse spheres (diameter d, mass m) in a cylind
                "of immobilised grains ~2 d high, poured from z = 180 d; Hookean contacts kn = 2e5 mg/d, kt = 2/7 kn, "
                "γn = 50 τ⁻¹, γt = 0, μ = μw = 0.5; dt = 1e-4 τ; quiescent at E_k ≤ 1e-8 mgd per grain; "
                "wall speeds 1e-1 to 1e-5 d/τ, up and down, usually for 1e3 τ.")
-
-
-def git_commit(package_dir: Path | None = None) -> str:
-    """The commit of the source tree granwall is imported from (``git rev-parse HEAD``), with
-    " (working tree modified)" when its package or templates differ from that commit; "unknown"
-    when granwall is not a tracked file of a git checkout (an installed wheel) or git is missing."""
-    where = Path(package_dir or Path(granwall.__file__).resolve().parent)
-
-    def git(*args: str) -> str:
-        return subprocess.run(["git", "-C", str(where), *args], capture_output=True, text=True,
-                              timeout=20, check=True).stdout.strip()
-
-    try:
-        git("ls-files", "--error-unmatch", "__init__.py")  # granwall itself is tracked here
-        commit = git("rev-parse", "HEAD")
-        dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", "../templates")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return commit + (" (working tree modified)" if dirty else "")
 
 
 def engine_version(versions: dict) -> str:

@@ -126,16 +126,13 @@ def steps(time: float, dt: float) -> int:
     return max(1, int(round(time / dt)))
 
 
-def render(scene: Scene, kind: str, run: dict, plans: list, geo: dict, environment, restart: str | None,
-           resume: dict | None) -> tuple[str, str]:
-    """(file name, text) of the LIGGGHTS ``packing`` or ``motion`` deck of ``scene``.
+def render(scene: Scene, run: dict, deck: dict, geo: dict, environment) -> str:
+    """The text of the LIGGGHTS deck of ``scene`` whose header (file name, title, stage plans,
+    restart, intervals) is ``deck``.
 
-    granwall.deck.render.render_deck calls it with the stage plans, the geometry and the Jinja
+    granwall.deck.render.render_deck calls it with the header, the geometry and the Jinja
     environment it made for the LAMMPS deck (so this module does not import it back)."""
-    from pathlib import Path
-
-    from granwall.runfolder.files import FINAL_RESTART, MOTION_DECK, PACKING_DECK, RESUME_DECK
-
+    plans = deck["stages"]
     first = plans[0]
     moving = first.kind == "move_wall" and first.resume and not first.skip_run
     c, radius = scene.contact, scene.container.radius
@@ -146,23 +143,15 @@ def render(scene: Scene, kind: str, run: dict, plans: list, geo: dict, environme
 
     walls = {"floor": wall_fix("floor", "mobile", c, "zplane 0.0"),
              "side_wall": wall_fix("side_wall_gran", "mobile", c, side), "moving": moving_wall}
-    filename = RESUME_DECK if resume else (PACKING_DECK if kind == "packing" else MOTION_DECK)
-    title = "packing: pour and settle" if kind == "packing" else "motion: move the side wall and relax"
-    if resume:
-        title += f" (resumed in {resume['stage']} from {Path(restart).name}, step {resume['step']})"
-    deck = {"kind": kind, "filename": filename, "title": title, "restart": restart, "stages": plans,
-            "final_restart": FINAL_RESTART,
-            "thermo_steps": steps(scene.observe.thermo_every, scene.timestep),
-            "checkpoint_steps": steps(scene.observe.checkpoint_every, scene.timestep)}
     context = dict(
         version=__version__, deck=deck, run=run, scene=scene, obs=scene.observe, geo=geo,
         walls=walls | {"initial": moving_wall(first.spec.wall_velocity) if moving else walls["side_wall"]},
         contact={"pair_style": pair_style(c), "materials": material_commands(c), "description": description(c)},
         times=scene.contact_times(), profile_values="c_slab_count c_slab_szz c_slab_wall_fz",
         prof={"slabs": slab_count(scene)} if scene.observe.profiles else {},
-        pour=pour_context(scene, geo) if kind == "packing" and not resume else {},
+        pour=pour_context(scene, geo) if deck["kind"] == "packing" and not first.resume else {},
     )
-    return filename, environment.get_template("liggghts/deck.lig.j2").render(**context)
+    return environment.get_template("liggghts/deck.lig.j2").render(**context)
 
 
 def slab_count(scene: Scene) -> int:

@@ -175,6 +175,19 @@ def deck_stages(scene: Scene, kind: str, resume: dict | None) -> list[StagePlan]
     return [first, *plans[1:]]
 
 
+def deck_header(scene: Scene, kind: str, plans: list[StagePlan], restart: str | None, resume: dict | None) -> dict:
+    """What every deck (either engine) says of itself: file name, title, restart it reads,
+    stages, and the thermo and checkpoint intervals (steps)."""
+    filename = RESUME_DECK if resume else (PACKING_DECK if kind == "packing" else MOTION_DECK)
+    title = "packing: pour and settle" if kind == "packing" else "motion: move the side wall and relax"
+    if resume:
+        title += f" (resumed in {resume['stage']} from {Path(restart).name}, step {resume['step']})"
+    return {"kind": kind, "filename": filename, "title": title, "restart": restart, "stages": plans,
+            "final_restart": FINAL_RESTART,
+            "thermo_steps": steps(scene.observe.thermo_every, scene.timestep),
+            "checkpoint_steps": steps(scene.observe.checkpoint_every, scene.timestep)}
+
+
 def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
                 resume: dict | None = None) -> Deck:
     """Render the ``packing`` or ``motion`` deck of ``scene`` for the run ``run`` (name, hash).
@@ -188,22 +201,15 @@ def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
     plans = deck_stages(scene, kind, resume)
     if resume:
         restart = resume["checkpoint"]
+    deck = deck_header(scene, kind, plans, restart, resume)
     if scene.engine == "liggghts":
         from granwall.deck import liggghts
 
-        filename, text = liggghts.render(scene, kind, run, plans, geometry(scene), environment(), restart, resume)
-        return Deck(kind, filename, text, plans, restart)
+        text = liggghts.render(scene, run, deck, geometry(scene), environment())
+        return Deck(kind, deck["filename"], text, plans, restart)
     first = plans[0]
     moving = first.kind == "move_wall" and first.resume and not first.skip_run
     wall = wall_context(scene) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
-    filename = RESUME_DECK if resume else (PACKING_DECK if kind == "packing" else MOTION_DECK)
-    title = "packing: pour and settle" if kind == "packing" else "motion: move the side wall and relax"
-    if resume:
-        title += f" (resumed in {resume['stage']} from {Path(restart).name}, step {resume['step']})"
-    deck = {"kind": kind, "filename": filename, "title": title, "restart": restart, "stages": plans,
-            "final_restart": FINAL_RESTART,
-            "thermo_steps": steps(scene.observe.thermo_every, scene.timestep),
-            "checkpoint_steps": steps(scene.observe.checkpoint_every, scene.timestep)}
     values = "c_slab_count c_slab_szz" + (" c_slab_wall_fz" if wall["contacts"] else "")
     wall_columns = "".join(f" f_side_wall[{i}]" for i in range(1, 8)) if wall["contacts"] else ""
     contact = {"pair_style": styles.pair_style(scene.contact), "description": styles.pair_description(scene.contact)}
@@ -212,4 +218,4 @@ def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
         wall=wall, contact=contact, times=scene.contact_times(), profile_values=values,
         wall_columns=wall_columns,
     )
-    return Deck(kind, filename, text, plans, restart)
+    return Deck(kind, deck["filename"], text, plans, restart)

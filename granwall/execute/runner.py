@@ -23,6 +23,7 @@ from granwall import __version__
 from granwall.execute import engine
 from granwall.execute.monitor import LogFollower, LogState, run_flags
 from granwall.runfolder import Manifest, RunFolder, RunFolderError
+from granwall.runfolder.identity import git_commit
 from granwall.runfolder.files import LOG
 
 
@@ -42,11 +43,13 @@ def versions(lmp_exe: str | None = None, engine_name: str = "lammps") -> dict:
         from granwall.execute import liggghts_engine
 
         lig = liggghts_engine.info(lmp_exe)
-        return {"granwall": __version__, "engine": "liggghts", "liggghts": lig["version"],
+        return {"granwall": __version__, "granwall_commit": git_commit(), "engine": "liggghts",
+                "liggghts": lig["version"],
                 "liggghts_executable": lig["executable"], "python": platform.python_version(),
                 "numpy": numpy.__version__, "host": platform.node()}
     lmp = engine.info()
-    return {"granwall": __version__, "lammps": lmp["version"], "lammps_packages": lmp["packages"],
+    return {"granwall": __version__, "granwall_commit": git_commit(), "lammps": lmp["version"],
+            "lammps_packages": lmp["packages"],
             "lammps_executable": lmp_exe or "python module", "python": platform.python_version(),
             "numpy": numpy.__version__, "host": platform.node()}
 

@@ -5,7 +5,12 @@ campaign renders today is *stale*: it is shown as such and never reused silently
 
 from __future__ import annotations
 
+import subprocess
+from pathlib import Path
+
 from pydantic import BaseModel, ConfigDict
+
+import granwall
 
 from granwall.model.campaign import digest
 
@@ -42,3 +47,22 @@ def identity(params: dict, deck_text: str, granwall: str, lammps: str, packing: 
     parts = {"params": digest(params), "deck": digest(deck_commands(deck_text)), "granwall": str(granwall),
              "lammps": str(lammps), "packing": packing}
     return Identity(key=digest(parts, 16), **parts)
+
+
+def git_commit(package_dir: Path | None = None) -> str:
+    """The commit of the source tree granwall is imported from (``git rev-parse HEAD``), with
+    " (working tree modified)" when its package or templates differ from that commit; "unknown"
+    when granwall is not a tracked file of a git checkout (an installed wheel) or git is missing."""
+    where = Path(package_dir or Path(granwall.__file__).resolve().parent)
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(where), *args], capture_output=True, text=True,
+                              timeout=20, check=True).stdout.strip()
+
+    try:
+        git("ls-files", "--error-unmatch", "__init__.py")  # granwall itself is tracked here
+        commit = git("rev-parse", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", "../templates")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return commit + (" (working tree modified)" if dirty else "")
