@@ -20,7 +20,7 @@ from granwall.execute import engine
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_atoms, read_pairs, read_profile
 from granwall.deck.render import render_deck
-from granwall.model.schema import profile_estimate
+from granwall.model.budget import profile_estimate
 from scenes import write_manifest
 from granwall.analysis.report import analyze
 from granwall.analysis.report_tables import TABLES

@@ -44,7 +44,6 @@ from granwall.deck import render
 
 from granwall.deck import styles
 from granwall.analysis.readers import read_log
-from granwall.runfolder.files import read_json
 from pydantic import ValidationError
 
 from granwall.model.schema import Contact, Scene

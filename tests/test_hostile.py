@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granwall.model import campaign, schema, yamlsafe
+from granwall.model import budget, campaign, schema, yamlsafe
 from granwall.model.campaign import CampaignError
 
 SMALL = """\
@@ -200,7 +200,7 @@ def test_thin_profile_slabs_are_refused_from_the_estimate_before_the_fill(tmp_pa
 
 def test_profile_rows_are_capped_from_slabs_times_samples(tmp_path):
     text = SMALL.replace("time: 10.0", "time: 1.0e4") + "observe: {profiles: {slab: 0.01, every: 0.01}}\n"
-    slabs, rows = schema.profile_estimate(campaign.from_dict({**yaml.safe_load(SMALL), "observe": {
+    slabs, rows = budget.profile_estimate(campaign.from_dict({**yaml.safe_load(SMALL), "observe": {
         "profiles": {"slab": 0.01, "every": 0.01}}}).runs[0].scene)
     assert slabs == 6100  # ceil((60 + 1) / 0.01): the box up to fill.height + d
     message = refusal(write(tmp_path, text))
@@ -209,10 +209,10 @@ def test_profile_rows_are_capped_from_slabs_times_samples(tmp_path):
 
 
 def test_the_paper_defaults_and_shipped_campaigns_are_within_every_bound():
-    assert schema.budget_problems(schema.Scene()) == []
+    assert budget.budget_problems(schema.Scene()) == []
     for path in sorted((Path(__file__).parent.parent / "campaigns").glob("*.yaml")):
         for run in campaign.load(path).runs:
-            assert schema.budget_problems(run.scene) == [], path
+            assert budget.budget_problems(run.scene) == [], path
 
 
 # ---- sweeps ----------------------------------------------------------------------------------

@@ -19,7 +19,7 @@ from granwall.execute import engine
 from granwall.execute.resume import resume_point, trim_series
 from granwall.execute.runner import RunError, execute
 from granwall.model.campaign import Campaign, CampaignError, StatePoint
-from granwall.model.schema import profile_estimate
+from granwall.model.budget import profile_estimate
 from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
 from granwall import __version__
 

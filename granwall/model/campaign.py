@@ -20,7 +20,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from granwall.model import yamlsafe
-from granwall.model.schema import Scene, budget_problems, split_protocol
+from granwall.model.budget import budget_problems
+from granwall.model.schema import Scene, split_protocol
 
 #: The most state points (runs) one campaign's sweep may expand to.
 MAX_STATE_POINTS = 1000
