@@ -2,7 +2,8 @@
 
     python benchmarks/scaling.py decomposition [-o runs/bench-decomposition] [--ranks 8 32 64]
                                                [--stages fill settle move_wall]
-    python benchmarks/scaling.py speedup [-o runs/bench-speedup] [--grains 1000 8000]
+    python benchmarks/scaling.py speedup [-o runs/bench-speedup] [--grains 1000 8000] [--steps 10000]
+                                         [--rounds 3]
 
 ``decomposition`` reads the atom imbalance factor (the busiest rank's atoms over the mean) of
 granwall's own decks for the vsweep geometry (campaigns/vsweep.yaml: 50,000 grains, R = 10 d)
@@ -17,9 +18,15 @@ a probe prints the imbalance every ``--every`` steps; the table holds the larges
 ``--stages`` reads only the decks listed (``move_wall``: the motion deck, its relax included),
 e.g. to fill in the cells a run had to leave out.
 
-``speedup`` runs the motion deck (move_wall at 0.1 d/tau) on the same kind of lattice pile of
-N grains (R = 3 d for 1,000, R = 5 d for 8,000) on 1 and 2 ranks and 1 rank x 2 OpenMP threads,
-and prints loop time, speedup and the share of Pair / Comm / Modify.
+``speedup`` times granwall's motion deck (move_wall at 0.1 d/tau, then relax; ``--steps`` steps
+each, the demo's observe settings, LAMMPS' timing summary on) on 1 rank, 2 ranks and 1 rank x 2
+OpenMP threads (``-sf omp -pk omp 2``), in interleaved rounds (1x1 2x1 1x2, then backwards), on
+two packings: the demo's own settled packing (1,000 grains, R = 3 d; made once by
+benchmarks/overhead.py under ``--demo-packing``) and a stand-in of ~8,000 grains at R = 5 d (a
+lattice of nearly touching spheres, settled with a drag; see ``settled_8000``; delete
+``settled-8000/`` to remake it). It prints per stage the median speedup of the loop time against
+1 x 1 of the same round with its range, and the Pair (min/avg/max over ranks), Comm, Modify and
+Neigh seconds; the machine's load and other processes before and after each packing's block.
 
 Both exit 1 when a goal is missed (imbalance > 1.15; speedup < 1.75 at 1,000 grains or < 1.9 at
 8,000). Timings are only meaningful on a quiet machine: say what else ran.
@@ -28,6 +35,7 @@ Both exit 1 when a goal is missed (imbalance > 1.15; speedup < 1.75 at 1,000 gra
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import re
 import subprocess
@@ -35,7 +43,6 @@ import sys
 import time
 from pathlib import Path
 
-import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -260,43 +267,127 @@ def decomposition_table(args) -> int:
 
 # ---- 1 against 2 ranks ------------------------------------------------------------------------------
 
-LOOP_RE = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps")
-SECTION_RE = re.compile(r"^(Pair|Neigh|Comm|Output|Modify|Other)\s*\|.*?\|\s*([\d.]+)\s*$", re.M)
+#: (ranks, threads) of the speedup table, 1 x 1 first
+LAYOUTS = ((1, 1), (2, 1), (1, 2))
 
 
-def breakdown(log: str) -> tuple[float, dict[str, float]]:
-    """Loop seconds of the longest run in ``log`` and its sections' share (%)."""
-    blocks = log.split("Loop time of ")[1:]
-    best = max(blocks, key=lambda b: float(b.split()[0]))
-    sections = {m.group(1): float(m.group(2)) for m in SECTION_RE.finditer(best.split("Nlocal")[0])}
-    return float(best.split()[0]), sections
+#: the 8,000-grain stand-in's lattice: neighbours 1.001 d apart, shaken by 0.0002 d (no overlap)
+TOUCHING_NN, TOUCHING_SHAKE = 1.001, 0.0002
+
+
+def settled_8000(folder: Path, settle_steps: int) -> tuple[Scene, Path]:
+    """~8,000 grains in R = 5 d, cheaply: granwall's base, then 8,000 grains on an fcc lattice of
+    nearly touching spheres (TOUCHING_NN) out to the side wall, its lowest plane 0.01 d above
+    the base, settled for ``settle_steps`` steps by granwall's own settle stage with a viscous
+    drag of 5 /tau on the grains (one rank, once; 60,000 steps: ~65 s). At 6 tau the pile (top
+    at 89.5 d) has stopped sinking, the side wall carries ~5,600 mg of its 8,000 mg, ~1.9 contacts
+    per grain. The decomposition table's lattice (1.02 d, shaken by 0.005 d, 0.55 d off the wall)
+    does not do for timing: its layers fall freely onto each other for tau after tau (after 2 tau,
+    0.08 contacts per grain), so Pair would cost next to nothing; touching spheres shaken by
+    0.005 d overlap and blow the crystal apart (1,000 mg per 0.005 d)."""
+    import overhead
+
+    scene = overhead.scene_for(settle_steps, grains=8000, radius=5.0, fill_height=130.0)
+    restart = folder / "settled-8000" / "final.restart"
+    if restart.exists():
+        return scene, restart
+    restart.parent.mkdir(exist_ok=True)
+    pile = folder / "pile-8000-touching.restart"
+    text = pile_deck(scene, 8000, pile.name)
+    a = TOUCHING_NN * math.sqrt(2)  # the cube's side; lattice planes a / 2 apart, the lowest at `bottom`
+    bottom = scene.base.thickness + 0.51
+    edits = ((r"^lattice\s+fcc [\d.]+", f"lattice         fcc {4 / a ** 3:.6f} origin 0 0 {(bottom % (a / 2)) / a:.6f}"),
+             (r"^region\s+pile cylinder z 0.0 0.0 \S+ \S+",
+              f"region          pile cylinder z 0.0 0.0 {scene.container.radius - 0.501:.4f} {bottom - 0.001:.4f}"),
+             (r"^displace_atoms\s+mobile random 0.005 0.005 0.005",
+              f"displace_atoms  mobile random {TOUCHING_SHAKE} {TOUCHING_SHAKE} {TOUCHING_SHAKE}"))
+    for pattern, line in edits:
+        text, n = re.subn(pattern, line, text, flags=re.M)
+        assert n == 1, f"pile deck: {pattern!r} not found"
+    deck = folder / "pile-8000-touching.in"
+    deck.write_text(text)
+    lmp(deck, 1)
+    text = overhead.granwall_decks(scene, pile.absolute())["settle"]
+    begin = 'print           "GRANWALL-STAGE begin settle'
+    drag = "# benchmark stand-in only: a viscous drag brings the lattice to rest quickly\n" \
+           "fix             bench_drag mobile viscous 5.0\n"
+    deck = restart.parent / "settle.in"
+    deck.write_text(text.replace(begin, drag + begin, 1))
+    lmp(deck, 1)
+    return scene, restart
+
+
+def speedup_cases(args, folder: Path) -> list[tuple[int, float, Path]]:
+    """(grains, R, motion deck) per case: the demo's settled packing (overhead.py makes it once
+    under ``--demo-packing``) and the settled 8,000-grain stand-in, each with granwall's motion
+    deck at the demo's observe settings, move_wall and relax ``--steps`` steps each."""
+    import overhead
+
+    cases = []
+    for grains in args.grains:
+        if grains == 1000:
+            packing, _ = overhead.prepare(Path(args.demo_packing).absolute(), [4000, 20000])
+            scene, restart = overhead.scene_for(args.steps), packing / "final.restart"
+        elif grains == 8000:
+            _, restart = settled_8000(folder, args.settle_steps)
+            scene = overhead.scene_for(args.steps, grains=8000, radius=5.0, fill_height=130.0)
+        else:
+            raise SystemExit(f"--grains {grains}: 1000 (the demo's packing) or 8000 (R = 5 d) only")
+        deck = folder / f"motion-{grains}.in"
+        deck.write_text(overhead.granwall_decks(scene, restart.absolute())["motion"])
+        cases.append((grains, scene.container.radius, deck))
+    return cases
 
 
 def speedup_table(args) -> int:
-    base = yaml.safe_load((ROOT / "campaigns" / "demo.yaml").read_text())
+    """Interleaved rounds of 1 x 1, 2 x 1 and 1 x 2 (ranks x threads) on each case; the median
+    speedup of the move_wall stage's loop time (and the relax's) against 1 x 1 of the same round."""
+    import statistics
+
+    import overhead
+
     folder = Path(args.output).absolute()
     folder.mkdir(parents=True, exist_ok=True)
-    missed = False
-    print("| grains | R (d) | ranks x threads | loop s | speedup | Pair % | Comm % | Modify % |")
-    print("|---|---|---|---|---|---|---|---|")
-    for grains in args.grains:
-        data = dict(base, particles={"count": grains}, container={"radius": 3.0 if grains <= 2000 else 5.0})
-        data.pop("sweep", None)
-        scene = short(Scene.model_validate({k: v for k, v in data.items() if k not in ("name", "description")}),
-                      args.steps)
-        restart = build_pile(scene, grains, folder)
-        text = render_deck(scene, "motion", {"name": f"speedup-{grains}", "hash": "-"}, restart=restart.name).text
-        deck = folder / f"motion-{grains}.in"
-        deck.write_text(text)
-        one = None
-        for ranks, threads in ((1, 1), (2, 1), (1, 2)):
-            loop, parts = breakdown(lmp(deck, ranks, threads))
-            one = one or loop
-            gain = one / loop
-            if ranks == 2 and gain < GOAL_SPEEDUP.get(grains, 0):
-                missed = True
-            print(f"| {grains} | {scene.container.radius:g} | {ranks} x {threads} | {loop:.2f} | {gain:.2f} | "
-                  + " | ".join(f"{parts.get(k, 0):.1f}" for k in ("Pair", "Comm", "Modify")) + " |", flush=True)
+    cases = speedup_cases(args, folder)
+    notes, rows, missed = {}, [], False
+    for grains, radius, deck in cases:
+        runs = {layout: [] for layout in LAYOUTS}
+        overhead.wait_quiet(args.quiet_load, args.max_wait)
+        with overhead.Block(f"speedup-{grains}", notes):
+            for r, order in overhead.interleave(list(LAYOUTS), args.rounds):
+                for ranks, threads in order:
+                    log = lmp(deck, ranks, threads)
+                    (folder / f"motion-{grains}.np{ranks}x{threads}.r{r}.log").write_text(log)
+                    runs[(ranks, threads)].append({"stages": overhead.stage_timings(log),
+                                                   "balance": static_balance(log)})
+        for ranks, threads in LAYOUTS:
+            for stage in ("move_wall", "relax"):
+                one = [x["stages"][stage]["loop"] for x in runs[(1, 1)]]
+                this = [x["stages"][stage]["loop"] for x in runs[(ranks, threads)]]
+                gains = [a / b for a, b in zip(one, this)]
+                keys = [k for k in runs[(1, 1)][0]["stages"][stage] if k.split("_")[0] in overhead.SECTIONS]
+                parts = {k: statistics.median(x["stages"][stage][k] for x in runs[(ranks, threads)]) for k in keys}
+                rows.append({"grains": grains, "radius": radius, "ranks": ranks, "threads": threads, "stage": stage,
+                             "loop": this, "speedup": gains, "sections": parts,
+                             "balance": runs[(ranks, threads)][0]["balance"][:1],
+                             "busy": notes[f"speedup-{grains}"]["busy"]})
+                if stage == "move_wall" and ranks == 2 and statistics.median(gains) < GOAL_SPEEDUP.get(grains, 0):
+                    missed = True
+    print("\n| grains | R (d) | stage | ranks x threads | loop s (median) | speedup, median (range) | goal |"
+          " Pair s min/avg/max | Comm s avg | Modify s avg | Neigh s avg | static balance |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for row in rows:
+        goal = f">= {GOAL_SPEEDUP[row['grains']]}" if row["ranks"] == 2 and row["grains"] in GOAL_SPEEDUP else ""
+        p = row["sections"]
+        print(f"| {row['grains']} | {row['radius']:g} | {row['stage']} | {row['ranks']} x {row['threads']} | "
+              f"{statistics.median(row['loop']):.2f} | {overhead.median_range(row['speedup'])} | {goal} | "
+              f"{p['Pair_min']:.2f}/{p['Pair']:.2f}/{p['Pair_max']:.2f} | {p['Comm']:.2f} | {p['Modify']:.2f} | "
+              f"{p['Neigh']:.2f} | {' '.join(row['balance']) or '-'} |")
+    print()
+    for name, n in notes.items():
+        print(f"{name}: before {overhead.describe_state(n['before'])}")
+        print(f"{name}: after  {overhead.describe_state(n['after'])}" + ("  BUSY" if n["busy"] else ""))
+    (folder / "speedup.json").write_text(json.dumps({"rows": rows, "notes": notes}, indent=1))
     return 1 if missed else 0
 
 
@@ -315,8 +406,14 @@ def main() -> int:
                      help="decks to read (move_wall: the motion deck, its relax included)")
     spd = sub.add_parser("speedup", help="1 against 2 ranks and 2 threads on the motion deck")
     spd.add_argument("-o", "--output", default="runs/bench-speedup")
-    spd.add_argument("--grains", type=int, nargs="+", default=[1000, 8000])
-    spd.add_argument("--steps", type=int, default=20000)
+    spd.add_argument("--grains", type=int, nargs="+", default=[1000, 8000], choices=[1000, 8000])
+    spd.add_argument("--steps", type=int, default=10000, help="steps of move_wall and of relax")
+    spd.add_argument("--rounds", type=int, default=3, help="interleaved rounds (1x1, 2x1, 1x2, then backwards)")
+    spd.add_argument("--settle-steps", type=int, default=60000, help="settle of the 8,000-grain lattice pile")
+    spd.add_argument("--quiet-load", type=float, default=1.5, help="wait until the load average is below this")
+    spd.add_argument("--max-wait", type=float, default=1200, help="longest wait for a quiet machine (s)")
+    spd.add_argument("--demo-packing", default="runs/bench-overhead",
+                     help="folder where benchmarks/overhead.py keeps the demo's settled packing")
     args = parser.parse_args()
     return decomposition_table(args) if args.what == "decomposition" else speedup_table(args)
 
