@@ -280,8 +280,8 @@ def settled_8000(folder: Path, settle_steps: int) -> tuple[Scene, Path]:
     nearly touching spheres (TOUCHING_NN) out to the side wall, its lowest plane 0.01 d above
     the base, settled for ``settle_steps`` steps by granwall's own settle stage with a viscous
     drag of 5 /tau on the grains (one rank, once; 60,000 steps: ~65 s). At 6 tau the pile (top
-    at 89.5 d) has stopped sinking, the side wall carries ~5,600 mg of its 8,000 mg, ~1.9 contacts
-    per grain. The decomposition table's lattice (1.02 d, shaken by 0.005 d, 0.55 d off the wall)
+    at 89.5 d) has stopped sinking, the side wall carries ~5,600 mg of its 8,000 mg, 15,300 grain-grain
+    contacts (coordination ~3.8). The decomposition table's lattice (1.02 d, shaken by 0.005 d, 0.55 d off the wall)
     does not do for timing: its layers fall freely onto each other for tau after tau (after 2 tau,
     0.08 contacts per grain), so Pair would cost next to nothing; touching spheres shaken by
     0.005 d overlap and blow the crystal apart (1,000 mg per 0.005 d)."""
