@@ -135,11 +135,19 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
         proc = subprocess.Popen(argv, cwd=folder.path, env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
                                 preexec_fn=_die_with_parent)
         folder.update(pid=proc.pid)
-        while proc.poll() is None:
-            time.sleep(poll)
+        while not _exited(proc, poll):  # wakes as soon as LAMMPS ends, or every poll seconds
             if on_progress:
                 on_progress(follower.poll())
     return _finish(folder, follower.poll(), proc.returncode, time.monotonic() - t0)
+
+
+def _exited(proc: subprocess.Popen, seconds: float) -> bool:
+    """Wait up to ``seconds`` for ``proc``; whether it has ended."""
+    try:
+        proc.wait(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        return False
+    return True
 
 
 def _check_executable(run: str, lmp: str, deck, env: dict) -> None:
