@@ -363,17 +363,20 @@ def ablations(motion: str) -> dict[str, str]:
     sparse = drop(motion, r"^fix\s+overlap_blowup all halt 1000 .*\n")
     sparse = sparse.replace("fix             overlap_record all ave/histo 1000 1 1000 ",
                             "fix             overlap_record all ave/histo 1000000 1 1000000 ")
-    ke_guard = motion.replace("compute         guard_speed2 mobile reduce max v_grain_speed2",
-                              "compute         guard_speed2 mobile reduce max c_ke_grain_trans")
-    ke_guard = ke_guard.replace("variable        max_speed equal sqrt(c_guard_speed2)",
-                                "variable        max_speed equal sqrt(2*c_guard_speed2)")  # m = 1: E_k = v^2 / 2
-    if ke_guard.count("c_ke_grain_trans") < 2 or "sqrt(2*c_guard_speed2)" not in ke_guard:
+    guard = ("compute         guard_ke mobile ke/atom\n"
+             "compute         guard_ke_max mobile reduce max c_guard_ke\n")
+    if guard not in motion:
         raise ValueError("ablation: the speed guard is not written as expected")
+    # the guard as it was before issue 11: an atom-style formula for v^2 (slower than compute ke/atom)
+    formula_guard = motion.replace(guard, "variable        grain_speed2 atom vx*vx+vy*vy+vz*vz\n"
+                                          "compute         guard_ke_max mobile reduce max v_grain_speed2\n")
+    formula_guard = re.sub(r"^variable        max_speed equal .*$", "variable        max_speed equal sqrt(c_guard_ke_max)",
+                           formula_guard, flags=re.M)
     return {
         "no_speed_guard": drop(motion, r"^fix\s+speed_blowup .*\n"),
-        "speed_guard_every_100": motion.replace("fix             speed_blowup all halt 10 ",
-                                                "fix             speed_blowup all halt 100 "),
-        "speed_guard_ke_atom": ke_guard,
+        "speed_guard_every_10": motion.replace("fix             speed_blowup all halt 100 ",
+                                               "fix             speed_blowup all halt 10 "),
+        "speed_guard_formula": formula_guard,
         "no_profile_series": drop(drop(motion, r"^fix\s+profile_series .*\n"), r"^unfix\s+profile_series\n"),
         "sparse_overlap": sparse,
     }
