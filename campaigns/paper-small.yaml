@@ -27,6 +27,7 @@
 #   up   +0.1    over 0.3, 1.6, 5      fast wall; Figs. 2, 4(a), 5(a), 8
 #   up   +1e-2   over 0.3, 1.6, 5      the paper's Fig. 10(b)-(c) speed; 5 d is Fig. 10(b)'s travel
 #   up   +5e-4   over 0.3              the paper's Fig. 10(d) speed (and Figs. 3(b), 5(b), 9), as far as the budget goes
+#   up   +1e-3   over 0.3              the paper's boundary between fast and slow walls (Fig. 4: v_s >= 1e-3 rearranges)
 #   down -0.1, -1e-2 over 1.6; -1e-3 over 0.1 (the paper's Fig. 7 travel: -1e-4 d/tau for 1e3 tau = 0.1 d)
 #   up   +0.1    over 1.6 at dt = 1e-4 tau: the paper's time step (its own packing: granwall keys a packing by its
 #                timestep; the same seed and pour, so it is also the original packing at the paper's dt)
@@ -78,7 +79,7 @@ observe:
 sweep:
   mode: zip
   axes:
-    protocol.move_wall.wall_velocity: [5.0e-4, 1.0e-2, 0.1, 1.0e-2, -1.0e-2, -1.0e-3, 0.1, 1.0e-2, 0.1, -0.1, 0.1]
-    protocol.move_wall.distance:      [0.3,    5.0,    1.6, 1.6,    1.6,     0.1,     5.0, 0.3,    1.6, 1.6,  0.3]
-    timestep:                         [4.14e-4, 4.14e-4, 1.0e-4, 4.14e-4, 4.14e-4, 4.14e-4, 4.14e-4, 4.14e-4,
+    protocol.move_wall.wall_velocity: [5.0e-4, 1.0e-2, 0.1, 1.0e-3, 1.0e-2, -1.0e-2, -1.0e-3, 0.1, 1.0e-2, 0.1, -0.1, 0.1]
+    protocol.move_wall.distance:      [0.3,    5.0,    1.6, 0.3,    1.6,    1.6,     0.1,     5.0, 0.3,    1.6, 1.6,  0.3]
+    timestep:                         [4.14e-4, 4.14e-4, 1.0e-4, 4.14e-4, 4.14e-4, 4.14e-4, 4.14e-4, 4.14e-4, 4.14e-4,
                                        4.14e-4, 4.14e-4, 4.14e-4]
