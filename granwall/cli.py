@@ -210,14 +210,16 @@ def status(outdir):
 @main.command()
 @click.argument("outdir", type=click.Path())
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="analysis folder [OUTDIR/analysis]")
-def analyze(outdir, output):
+@click.option("-j", "--jobs", type=click.IntRange(1, 64), default=min(4, os.cpu_count() or 1), show_default=True,
+              help="processes that draw the figures")
+def analyze(outdir, output, jobs):
     """Read every run under OUTDIR into tables, the paper's figures and a report page."""
     from granwall.analysis.report import analyze as run_analysis
 
     outdir = _existing_folder(outdir)
     check_outdir(Path(output) if output else outdir / "analysis", create=False)
     try:
-        folder = run_analysis(Path(outdir), Path(output) if output else None)
+        folder = run_analysis(Path(outdir), Path(output) if output else None, jobs=jobs)
     except RunFolderError as exc:
         _fail(exc)
     damaged = _damaged(folder)

@@ -11,6 +11,8 @@ import pytest
 
 from granwall.analysis import fits
 from granwall.analysis import observables as obs
+from granwall.analysis.dumps import read_snapshot_mdanalysis
+from granwall.runfolder import DamagedFile
 from granwall.analysis.readers import Snapshot, read_atoms, read_log, read_pairs, read_profile, read_snapshot, thermo_at
 
 R = 3.0
@@ -196,12 +198,30 @@ def test_atoms_dump_readers(tmp_path):
     path.write_text(DUMP)
     atoms = read_atoms(path)
     assert list(atoms["id"]) == [1, 2, 3] and atoms.loc[1, "wall_fx"] == 4.0
-    snap = read_snapshot(path)  # MDAnalysis, with its shift to the box corner undone
-    assert list(snap.ids) == [1, 2, 3] and list(snap.types) == [2, 1, 1]
-    assert np.allclose(snap.positions, [[0.5, -0.25, 1.0], [-2.5, 0.0, 5.0], [0.0, 1.0, 7.5]], atol=1e-5)
-    assert np.allclose(snap.radius, [0.5, 0.5, 0.6])
+    for snap in read_snapshot(path), read_snapshot_mdanalysis(path):  # MDAnalysis: its box-corner shift undone
+        assert list(snap.ids) == [1, 2, 3] and list(snap.types) == [2, 1, 1]
+        assert np.allclose(snap.positions, [[0.5, -0.25, 1.0], [-2.5, 0.0, 5.0], [0.0, 1.0, 7.5]], atol=1e-5)
+        assert np.allclose(snap.radius, [0.5, 0.5, 0.6])
     w = obs.wall_forces(atoms)
     assert w["fn"].iloc[0] == pytest.approx(4.0) and w["ft"].iloc[0] == pytest.approx(1.5)
+
+
+def test_a_dump_cut_short_or_ragged_is_damaged_and_a_rewritten_one_is_read_again(tmp_path):
+    path = tmp_path / "relax.atoms.dump"
+    lines = DUMP.splitlines(keepends=True)
+    path.write_text("".join(lines[:-1]))  # the last row missing
+    with pytest.raises(DamagedFile, match="2 complete rows of 3"):
+        read_atoms(path)
+    path.write_text("".join(lines[:-1]) + "3 1 0.0 1.0\n")  # a short row
+    with pytest.raises(DamagedFile, match="complete rows of 3"):
+        read_atoms(path)
+    path.write_text("".join(lines[:-1]) + lines[-1].rstrip() + " 9 9\n")  # a row with extra fields
+    with pytest.raises(DamagedFile, match="not a complete LAMMPS dump"):
+        read_atoms(path)
+    path.write_text(DUMP)  # the whole file again: parsed again, not taken from the cache
+    assert read_atoms(path)["z"].tolist() == [1.0, 5.0, 7.5]
+    path.write_text(DUMP.replace("7.5 0.6", "8.5 0.6"))
+    assert read_atoms(path)["z"].tolist() == [1.0, 5.0, 8.5]
 
 
 def test_pairs_and_log_readers(tmp_path):

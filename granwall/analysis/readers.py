@@ -11,7 +11,6 @@ too, so the log holds totals (see "A trap in reading totals" in the LAMMPS notes
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -19,13 +18,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from granwall.analysis.dumps import (WALL_COLUMNS, Snapshot, box_lower_corner, read_atoms,  # noqa: F401 - re-exported
+                                     read_pairs, read_snapshot)
 from granwall.deck import liggghts
 from granwall.runfolder import DamagedFile, Outdir, RunFolder
 from granwall.runfolder.files import LOG
 from granwall.runfolder.outdir import ANALYSIS  # noqa: F401 - the analysis folder, re-exported
 
-#: Column names given to the side wall fix's per-atom array f_side_wall[1..7].
-WALL_COLUMNS = ["wall_flag", "wall_fx", "wall_fy", "wall_fz", "wall_cx", "wall_cy", "wall_cz"]
 
 
 @dataclass
@@ -270,87 +269,3 @@ def thermo_at(log: pd.DataFrame, step: int) -> dict:
         return {}
     rows = log[log["Step"] <= step]
     return {} if rows.empty else rows.iloc[-1].to_dict()
-
-
-def _dump_sections(path: Path) -> tuple[list[str], dict[str, list[str]]]:
-    """Lines of the last snapshot of a LAMMPS dump: (column names, {ITEM name: lines})."""
-    text = Path(path).read_text().splitlines()
-    starts = [i for i, ln in enumerate(text) if ln.startswith("ITEM: TIMESTEP")]
-    text = text[starts[-1]:] if starts else text
-    sections, current = {}, None
-    for ln in text:
-        if ln.startswith("ITEM:"):
-            current = ln[6:].strip()
-            sections[current] = []
-        elif current is not None:
-            sections[current].append(ln)
-    key = next(k for k in sections if k.startswith(("ATOMS", "ENTRIES")))
-    return key.split()[1:], sections
-
-
-def _dump_frame(path: Path) -> pd.DataFrame:
-    """The last snapshot of a dump; DamagedFile when it is cut short or not a dump."""
-    try:
-        columns, sections = _dump_sections(path)
-        key = next(k for k in sections if k.startswith(("ATOMS", "ENTRIES")))
-        expected = int(next(v for k, v in sections.items() if k.startswith("NUMBER OF"))[0])
-        rows = [ln.split() for ln in sections[key] if ln.strip()]
-        if len(rows) != expected or any(len(r) != len(columns) for r in rows):
-            raise ValueError(f"{len(rows)} complete rows of {expected}")
-        data = np.array(rows, dtype=float)
-    except (ValueError, IndexError, StopIteration) as exc:
-        raise DamagedFile(path, f"not a complete LAMMPS dump ({exc or 'no ITEM sections'})") from None
-    return pd.DataFrame(data.reshape(-1, len(columns)), columns=columns)
-
-
-def read_pairs(path: Path) -> pd.DataFrame:
-    """Pair contacts of a ``dump local`` file: id1 id2 (ints), fn (mg), ftx fty ftz, ft (mg)."""
-    pairs = _dump_frame(path)
-    if "c_pair_contacts[1]" in pairs:  # a LIGGGHTS deck's pair dump: its own columns
-        return liggghts.pairs_frame(pairs)
-    return pairs.astype({"id1": np.int64, "id2": np.int64})
-
-
-def read_atoms(path: Path) -> pd.DataFrame:
-    """Atoms of a ``dump custom`` file in box coordinates (d), f_side_wall[i] renamed WALL_COLUMNS."""
-    atoms = _dump_frame(path)
-    atoms = atoms.rename(columns={f"f_side_wall[{i + 1}]": n for i, n in enumerate(WALL_COLUMNS)})
-    return atoms.astype({"id": np.int64, "type": np.int64}).sort_values("id").reset_index(drop=True)
-
-
-def box_lower_corner(path: Path) -> np.ndarray:
-    """(xlo, ylo, zlo) of the last snapshot's orthogonal box bounds (d)."""
-    _, sections = _dump_sections(path)
-    bounds = next(v for k, v in sections.items() if k.startswith("BOX BOUNDS"))
-    return np.array([float(line.split()[0]) for line in bounds[:3]])
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """Atom positions from MDAnalysis, shifted back to LAMMPS box coordinates (d), sorted by id."""
-
-    ids: np.ndarray
-    types: np.ndarray
-    positions: np.ndarray
-    radius: np.ndarray
-
-
-def read_snapshot(path: Path) -> Snapshot:
-    """Read an atoms dump with MDAnalysis' LAMMPS dump reader (``additional_columns`` radius).
-
-    MDAnalysis moves the box's lower corner to the origin; the corner is added back so the
-    cylinder axis is at x = y = 0 again. Positions are float32 in MDAnalysis, returned as float64.
-    """
-    import MDAnalysis as mda
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        u = mda.Universe(str(path), format="LAMMPSDUMP", additional_columns=["radius"],
-                         lammps_coordinate_convention="unscaled", atom_style="id type x y z")
-        ts = u.trajectory[-1]
-        positions = ts.positions.astype(float) + box_lower_corner(path)
-        radius = np.asarray(ts.data["radius"], dtype=float)
-        ids = u.atoms.ids.astype(np.int64)
-        types = u.atoms.types.astype(np.int64)
-    order = np.argsort(ids)
-    return Snapshot(ids[order], types[order], positions[order], radius[order])

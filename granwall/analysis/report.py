@@ -13,23 +13,26 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import multiprocessing as mp
 import os
 import shutil
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from granwall.analysis.readers import ANALYSIS, discover_runs
 from granwall.runfolder import RunFolderError
 
 #: Modules whose source enters the fingerprint (a code change re-analyses).
-CODE = ["readers.py", "observables.py", "fits.py", "figures.py", "report.py", "report_tables.py",
+CODE = ["readers.py", "dumps.py", "observables.py", "fits.py", "figures.py", "report.py", "report_tables.py",
         "report_pages.py", "report_provenance.py", "report_columns.py", "report_paper.py"]
 
 
-def analyze(outdir: Path, out: Path | None = None, force: bool = False) -> Path:
+def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1) -> Path:
     """Analyse every run under ``outdir``; write tables (CSV + Parquet), figures (PNG + PDF),
     report.md and report.html into ``out`` (default OUTDIR/analysis) and return that folder.
     Runs whose status is not "done" are listed in the runs table but not analysed. Unchanged
-    inputs (see the module doc) are not analysed again unless ``force``."""
+    inputs (see the module doc) are not analysed again unless ``force``. ``jobs``: processes that
+    draw the figures."""
     outdir = Path(outdir)
     out = Path(out) if out is not None else outdir / ANALYSIS
     runs = {r.name: r for r in discover_runs(outdir) if r.path.resolve() != out.resolve()}
@@ -48,7 +51,7 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False) -> Path:
 
     try:
         c = collect(runs)
-        figs = draw(c, staging)
+        figs = draw(c, staging, jobs)
         frames = c.frames() | {"provenance": provenance(runs)}
         files = [p for name, df in frames.items() for p in write_table(df, staging / name)]
         files += write_pages(frames, figs, staging)
@@ -90,34 +93,61 @@ def _safe(name: str) -> str:
     return file_tag(name)
 
 
-def draw(c, folder: Path) -> list[Path]:
+def draw(c, folder: Path, jobs: int = 1) -> list[Path]:
     """Every figure of report_tables.Collector ``c``: per run (Figs. 1, 2/3/7 profiles, 5, 8/9, 10,
     force balance), then across runs (Figs. 4, 6, 7 and the series). Profiles carry the fit the
-    paper uses for their state (runs table ``paper_fit``)."""
+    paper uses for their state (runs table ``paper_fit``). With ``jobs`` > 1 the runs' figures are
+    drawn by that many forked processes (matplotlib draws on one core; the figures are most of an
+    analysis' time)."""
+    names = [*c.ends, None]  # None: the figures across runs
+    if jobs > 1 and len(names) > 2 and "fork" in mp.get_all_start_methods():
+        global _DRAWING
+        _DRAWING = c
+        try:
+            with ProcessPoolExecutor(min(jobs, len(names)), mp_context=mp.get_context("fork")) as pool:
+                drawn = list(pool.map(_forked_figures, names, [folder] * len(names)))
+        finally:
+            _DRAWING = None
+    else:
+        drawn = [_figures(c, name, folder) for name in names]
+    return [p for paths in drawn for p in paths]
+
+
+#: The Collector a forked figure process draws from (set only while draw's pool runs).
+_DRAWING = None
+
+
+def _forked_figures(name: str | None, folder: Path) -> list[Path]:
+    return _figures(_DRAWING, name, folder)
+
+
+def _figures(c, name: str | None, folder: Path) -> list[Path]:
+    """The figures of run ``name``, or the figures across runs for None."""
     from granwall.analysis import figures  # noqa: PLC0415 - matplotlib only when drawing
 
-    out = []
+    if name is None:
+        return _summary_figures(c, folder)
+    out, ends = [], c.ends[name]
     runs = {r["run"]: r for r in c.rows["runs"]}
-    for name, ends in c.ends.items():
-        row, tag = runs[name], _safe(name)
-        title = f"{name}: {figures.velocity_text(row.get('wall_velocity'))}"
-        out += _profile_figures(c, name, ends, folder, tag, title)
-        out += _fit_figure(c, name, folder, tag)
-        if name in c.dz:
-            snaps, panels, z0 = c.dz[name]
-            band = max(2.0, min(10.0, z0 / 4.0))
-            out += figures.snapshot(snaps, snaps[0][1], c.setups[name].radius, folder / f"fig01_snapshot_{tag}", band)
-            if panels:
-                out += figures.dz_figure(panels, c.setups[name].radius, folder / f"fig08_dz_{tag}", title)
-        panels = [{"label": f"{name}: {lb}{flag_mark(c, name, lb)}", "hists": h}
-                  for lb, h in c.zeta.get(name, {}).items()]
-        parent = row.get("packing")
-        if panels and parent in c.zeta and row.get("kind") == "motion":
-            panels = [{"label": f"{parent}: {lb} (original){flag_mark(c, parent, lb)}", "hists": h}
-                      for lb, h in list(c.zeta[parent].items())[-1:]] + panels
+    row, tag = runs[name], _safe(name)
+    title = f"{name}: {figures.velocity_text(row.get('wall_velocity'))}"
+    out += _profile_figures(c, name, ends, folder, tag, title)
+    out += _fit_figure(c, name, folder, tag)
+    if name in c.dz:
+        snaps, panels, z0 = c.dz[name]
+        band = max(2.0, min(10.0, z0 / 4.0))
+        out += figures.snapshot(snaps, snaps[0][1], c.setups[name].radius, folder / f"fig01_snapshot_{tag}", band)
         if panels:
-            out += figures.zeta_figure(panels, folder / f"fig10_zeta_{tag}")
-    return out + _summary_figures(c, folder)
+            out += figures.dz_figure(panels, c.setups[name].radius, folder / f"fig08_dz_{tag}", title)
+    panels = [{"label": f"{name}: {lb}{flag_mark(c, name, lb)}", "hists": h}
+              for lb, h in c.zeta.get(name, {}).items()]
+    parent = row.get("packing")
+    if panels and parent in c.zeta and row.get("kind") == "motion":
+        panels = [{"label": f"{parent}: {lb} (original){flag_mark(c, parent, lb)}", "hists": h}
+                  for lb, h in list(c.zeta[parent].items())[-1:]] + panels
+    if panels:
+        out += figures.zeta_figure(panels, folder / f"fig10_zeta_{tag}")
+    return out
 
 
 def flag_mark(c, run: str, label: str) -> str:
