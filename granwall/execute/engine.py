@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import importlib.util
+import json
 import os
 import shutil
 import sys
@@ -50,7 +52,29 @@ def new_instance(log: str | os.PathLike = "none", screen: bool = False, extra: l
 
 @functools.lru_cache(maxsize=1)
 def info() -> dict:
-    """Version and capabilities of the installed LAMMPS (recorded in every manifest)."""
+    """Version and capabilities of the installed LAMMPS (recorded in every manifest). Asking a
+    LAMMPS instance takes ~0.15 s, so the answer is kept in ``$XDG_CACHE_HOME/granwall`` (else
+    ~/.cache/granwall) under the shared library's path, size and modification time: a rebuilt
+    or replaced LAMMPS is asked again."""
+    key, path = _library_key(), _cache_dir() / "lammps-info.json"
+    try:
+        cached = json.loads(path.read_text())
+        if cached.get("key") == key and key:
+            return cached["info"]
+    except (OSError, ValueError, KeyError, AttributeError):
+        pass
+    found = _ask_lammps()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps({"key": key, "info": found}))
+        os.replace(tmp, path)
+    except OSError:
+        pass  # no writable cache: ask again next time
+    return found
+
+
+def _ask_lammps() -> dict:
     lmp = new_instance()
     try:
         return {
@@ -64,6 +88,23 @@ def info() -> dict:
         }
     finally:
         lmp.close()
+
+
+def _cache_dir() -> Path:
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "granwall"
+
+
+def _library_key() -> str:
+    """'path:size:mtime_ns' of the lammps module's liblammps.so; '' when it cannot be found."""
+    spec = importlib.util.find_spec("lammps")
+    if spec is None or not spec.submodule_search_locations:
+        return ""
+    for folder in spec.submodule_search_locations:
+        lib = Path(folder) / "liblammps.so"
+        if lib.exists():
+            st = lib.resolve().stat()
+            return f"{lib.resolve()}:{st.st_size}:{st.st_mtime_ns}"
+    return ""
 
 
 def lmp_executable() -> str:

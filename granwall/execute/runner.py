@@ -68,7 +68,7 @@ def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str
         return _liggghts_command(deck, mpi, launcher, lmp)
     accel = ["-sf", "omp", "-pk", "omp", str(omp)] if omp > 1 else []
     if mpi <= 1 and lmp is None:
-        return [sys.executable, "-m", "granwall.execute.runner", deck, *accel]
+        return [sys.executable, "-m", "granwall.execute.worker", deck, LOG, *accel]
     exe = [lmp or engine.lmp_executable(), "-in", deck, "-log", LOG, "-screen", "none", *accel]
     if mpi <= 1:
         return exe
@@ -209,18 +209,7 @@ def _tail(path: Path, lines: int = 3) -> str:
     return " | ".join(text[-lines:])
 
 
-def _worker(deck: str, extra: list[str]) -> int:
-    """Child-process entry: run ``deck`` in the current folder through the LAMMPS Python module."""
-    lmp = engine.new_instance(log=LOG, extra=extra)
-    try:
-        lmp.file(deck)
-    except Exception as exc:  # LAMMPS raises on its own errors; the log holds the ERROR line
-        print(f"LAMMPS error: {exc}", file=sys.stderr)
-        return 1
-    finally:
-        lmp.close()
-    return 0
+if __name__ == "__main__":  # the child command of granwall before 0.1.0's worker module (a running campaign's)
+    from granwall.execute.worker import run_deck
 
-
-if __name__ == "__main__":
-    sys.exit(_worker(sys.argv[1], sys.argv[2:]))
+    sys.exit(run_deck(sys.argv[1], LOG, sys.argv[2:]))
