@@ -363,12 +363,13 @@ def ablations(motion: str) -> dict[str, str]:
     sparse = drop(motion, r"^fix\s+overlap_blowup all halt 1000 .*\n")
     sparse = sparse.replace("fix             overlap_record all ave/histo 1000 1 1000 ",
                             "fix             overlap_record all ave/histo 1000000 1 1000000 ")
-    guard = ("compute         guard_ke mobile ke/atom\n"
-             "compute         guard_ke_max mobile reduce max c_guard_ke\n")
+    guard = ("compute         ke_grain_trans mobile ke/atom\n"
+             "compute         guard_ke_max mobile reduce max c_ke_grain_trans\n")
     if guard not in motion:
         raise ValueError("ablation: the speed guard is not written as expected")
     # the guard as it was before issue 11: an atom-style formula for v^2 (slower than compute ke/atom)
-    formula_guard = motion.replace(guard, "variable        grain_speed2 atom vx*vx+vy*vy+vz*vz\n"
+    formula_guard = motion.replace(guard, "compute         ke_grain_trans mobile ke/atom\n"  # the rattlers read it
+                                          "variable        grain_speed2 atom vx*vx+vy*vy+vz*vz\n"
                                           "compute         guard_ke_max mobile reduce max v_grain_speed2\n")
     formula_guard = re.sub(r"^variable        max_speed equal .*$", "variable        max_speed equal sqrt(c_guard_ke_max)",
                            formula_guard, flags=re.M)

@@ -224,6 +224,7 @@ def test_quiescence_stages_exclude_rattlers_by_default():
     for text, policy in [(exclude, "exclude"), (quench, "quench"), (report, "report")]:
         assert f"policy {policy} verdict ${{verdict}}" in text
         assert "fix             speed_blowup all halt" in text and "fix             overlap_blowup all halt" in text
+        assert text.count(" ke/atom") == 1  # guard and rattlers share one (LAMMPS warns about a second)
     bare = Scene(particles={"count": 500}, container={"radius": 4.0}, protocol=[{"stage": "fill"}, {"stage": "settle"}],
                  observe={"profiles": None, "contacts": None, "snapshots": False})
     text = render.render_deck(bare, "packing", {"name": "t", "hash": "0"}).text
