@@ -139,7 +139,7 @@ def stop(run: Path, out: Path, ramps: list[float]) -> pd.DataFrame:
         for label in ("move_wall", "relax"):
             atoms = read_atoms(folder / f"{label}.atoms.dump")
             rows += wall_rows(atoms, setup, f"ramp {ramp:g} tau: {label} end", setup.grain_mass * int((atoms["type"] == 1).sum()))
-    for label in ("move_wall", "relax"):
+    for label in ("move_wall", "relax") if (run / "relax.atoms.dump").exists() else ():
         atoms = read_atoms(run / f"{label}.atoms.dump")
         rows += wall_rows(atoms, setup, f"instant stop (the run): {label} end",
                           setup.grain_mass * int((atoms["type"] == 1).sum()))
