@@ -212,14 +212,15 @@ def status(outdir):
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="analysis folder [OUTDIR/analysis]")
 @click.option("-j", "--jobs", type=click.IntRange(1, 64), default=min(4, os.cpu_count() or 1), show_default=True,
               help="processes that draw the figures")
-def analyze(outdir, output, jobs):
+@click.option("--pdf", is_flag=True, help="also write every figure as PDF (vector; ~1.5x the drawing time)")
+def analyze(outdir, output, jobs, pdf):
     """Read every run under OUTDIR into tables, the paper's figures and a report page."""
     from granwall.analysis.report import analyze as run_analysis
 
     outdir = _existing_folder(outdir)
     check_outdir(Path(output) if output else outdir / "analysis", create=False)
     try:
-        folder = run_analysis(Path(outdir), Path(output) if output else None, jobs=jobs)
+        folder = run_analysis(Path(outdir), Path(output) if output else None, jobs=jobs, pdf=pdf)
     except RunFolderError as exc:
         _fail(exc)
     damaged = _damaged(folder)

@@ -123,7 +123,7 @@ def run_files(outdir: Path) -> dict:
 def test_analyze_writes_tables_figures_report(outdir):
     before = run_files(outdir)
     t0 = time.monotonic()
-    folder = analyze(outdir, force=True)
+    folder = analyze(outdir, force=True, pdf=True)
     first = time.monotonic() - t0
     assert folder == outdir / "analysis"
     for name in TABLES:
@@ -148,7 +148,7 @@ def test_analyze_writes_tables_figures_report(outdir):
     assert not list(folder.glob(".staging*"))
     assert run_files(outdir) == before  # run data untouched, nothing new in run folders
     t0 = time.monotonic()
-    analyze(outdir)  # unchanged inputs: nothing to redo
+    analyze(outdir, pdf=True)  # unchanged inputs: nothing to redo
     assert time.monotonic() - t0 < max(2.0, first / 3)
     assert run_files(outdir) == before
 
@@ -162,3 +162,4 @@ def test_analyze_other_folder_and_stale_files(outdir, tmp_path):
     assert analyze(outdir, out) == out
     assert not (out / "old_figure.png").exists() and (out / "keep.txt").exists()
     assert (out / "report.md").exists()
+    assert list(out.glob("*.png")) and not list(out.glob("*.pdf"))  # PDFs only with pdf=True (--pdf)

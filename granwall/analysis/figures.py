@@ -26,9 +26,15 @@ ZETA_STYLES = {"bulk": "-", "wall": "--", "wall_top": "-."}
 ZETA_NAMES = {"bulk": "bulk", "wall": "wall", "wall_top": "wall top"}
 
 
+#: The formats every figure is written in: PNG (150 dpi) always, PDF when the analysis asks for it
+#: (``granwall analyze --pdf``: vector figures, ~1.5x the drawing time). Set by report.analyze.
+FORMATS: tuple[str, ...] = ("png", "pdf")
+
+
 def save(fig, stem: Path) -> list[Path]:
-    """Write ``stem``.png (150 dpi) and ``stem``.pdf; close the figure; return both paths."""
-    paths = [stem.parent / f"{stem.name}.png", stem.parent / f"{stem.name}.pdf"]  # names hold dots
+    """Write ``stem``.png (150 dpi) and, with "pdf" in FORMATS, ``stem``.pdf; close the figure;
+    return the paths."""
+    paths = [stem.parent / f"{stem.name}.{ext}" for ext in FORMATS]  # names hold dots
     fig.tight_layout()
     for p in paths:
         fig.savefig(p, dpi=150)

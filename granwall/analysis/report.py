@@ -27,8 +27,8 @@ CODE = ["readers.py", "dumps.py", "observables.py", "fits.py", "figures.py", "re
         "report_pages.py", "report_provenance.py", "report_columns.py", "report_paper.py"]
 
 
-def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1) -> Path:
-    """Analyse every run under ``outdir``; write tables (CSV + Parquet), figures (PNG + PDF),
+def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1, pdf: bool = False) -> Path:
+    """Analyse every run under ``outdir``; write tables (CSV + Parquet), figures (PNG; PDF too with ``pdf``),
     report.md and report.html into ``out`` (default OUTDIR/analysis) and return that folder.
     Runs whose status is not "done" are listed in the runs table but not analysed. Unchanged
     inputs (see the module doc) are not analysed again unless ``force``. ``jobs``: processes that
@@ -38,7 +38,7 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
     runs = {r.name: r for r in discover_runs(outdir) if r.path.resolve() != out.resolve()}
     if not runs:
         raise RunFolderError(f"{outdir}: no run folders to analyse (folders holding a manifest.json)")
-    stamp = fingerprint(runs.values())
+    stamp = fingerprint(runs.values()) + (":pdf" if pdf else "")
     if not force and _up_to_date(out, stamp):
         return out
     out.mkdir(parents=True, exist_ok=True)
@@ -51,6 +51,9 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
 
     try:
         c = collect(runs)
+        from granwall.analysis import figures  # noqa: PLC0415 - matplotlib only when drawing
+
+        figures.FORMATS = ("png", "pdf") if pdf else ("png",)
         figs = draw(c, staging, jobs)
         frames = c.frames() | {"provenance": provenance(runs)}
         files = [p for name, df in frames.items() for p in write_table(df, staging / name)]
