@@ -159,7 +159,7 @@ def test_analyze_other_folder_and_stale_files(outdir, tmp_path):
     (out / "index.json").write_text(json.dumps({"files": ["old_figure.png"]}))
     (out / "old_figure.png").write_bytes(b"stale")
     (out / "keep.txt").write_text("not ours")
-    assert analyze(outdir, out) == out
+    assert analyze(outdir, out, jobs=2) == out  # figures drawn by 2 forked processes
     assert not (out / "old_figure.png").exists() and (out / "keep.txt").exists()
     assert (out / "report.md").exists()
     assert list(out.glob("*.png")) and not list(out.glob("*.pdf"))  # PDFs only with pdf=True (--pdf)
