@@ -124,9 +124,11 @@ def timed(fn, repeat: int):
 def reader_rows(path: Path, label: str, repeat: int) -> list[dict]:
     """One row per reader on ``path``: rows/s and the largest difference from the reference."""
     reference = python_split(path)
+    with path.open("rb") as fh:
+        local = b"ENTRIES" in fh.read(200)  # a pair dump: MDAnalysis reads atoms only
     out = []
     for name, reader in READERS.items():
-        if name == "MDAnalysis" and "ENTRIES" in path.read_text()[:200]:
+        if name == "MDAnalysis" and local:
             continue
         seconds, values = timed(lambda: reader(path), repeat)
         if name == "MDAnalysis":  # id type x y z radius only, sorted by id

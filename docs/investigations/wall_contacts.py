@@ -76,9 +76,9 @@ def wall_rows(atoms: pd.DataFrame, setup: obs.Setup, case: str, weight: float) -
     z0, w = pile_top(atoms, setup), obs.wall_forces(atoms)
     touching = atoms.set_index("id").loc[w["id"]]
     fz = touching["wall_fz"].to_numpy()
+    f = (w["z"].to_numpy() - setup.base_top) / (z0 - setup.base_top)
     rows = []
     for band in BANDS + [(0.25, 0.75)]:
-        f = (w["z"].to_numpy() - setup.base_top) / (z0 - setup.base_top)
         keep = (f >= band[0]) & (f < band[1]) & (w["fn"].to_numpy() > 0)
         zeta = w["ft"].to_numpy()[keep] / (setup.mu_wall * w["fn"].to_numpy()[keep])
         hist, edges = np.histogram(zeta, obs.ZETA_EDGES)

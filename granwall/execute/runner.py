@@ -207,9 +207,3 @@ def _tail(path: Path, lines: int = 3) -> str:
     except FileNotFoundError:
         return ""
     return " | ".join(text[-lines:])
-
-
-if __name__ == "__main__":  # the child command of granwall before 0.1.0's worker module (a running campaign's)
-    from granwall.execute.worker import run_deck
-
-    sys.exit(run_deck(sys.argv[1], LOG, sys.argv[2:]))
