@@ -131,3 +131,19 @@ def test_damaged_outputs_are_named_and_left_out(small_run, tmp_path):
     (copy / camp.runs[0].packing_folder / "manifest.json").write_text("garbage")
     status = subprocess.run([sys.executable, "-m", "granwall", "status", str(copy)], capture_output=True, text=True)
     assert status.returncode == 0 and "damaged" in status.stdout and "manifest.json" in status.stdout
+
+
+def test_a_gradual_stop_brings_the_wall_to_rest_over_stop_time(small_run):
+    """move_wall.stop_time: the wall decelerates uniformly after its 0.5 tau at 0.1 d/tau; LAMMPS'
+    own v_wall_dz at the end is v_s (t_s + T/2), and the packing is the one already poured."""
+    out, camp, _ = small_run
+    slow = small_campaign(move={"wall_velocity": 0.1, "time": 0.5, "stop_time": 1.0})
+    outcome = pipeline.run_campaign(slow, out)
+    assert not outcome.failed, outcome.failed
+    assert slow.runs[0].packing_folder == camp.runs[0].packing_folder
+    m = manifest(out / slow.runs[0].folder)
+    move = next(s for s in m["stages"] if s["kind"] == "move_wall")
+    assert move["wall_dz"] == pytest.approx(0.1 * (0.5 + 1.0 / 2), rel=1e-9)
+    assert move["end_step"] - move["begin_step"] == 15_000
+    deck = (out / slow.runs[0].folder / m["deck"]).read_text()
+    assert "variable        wall_stop_time equal 1\n" in deck

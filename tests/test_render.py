@@ -120,3 +120,29 @@ def test_decks_balance_the_ranks_and_a_two_rank_run_keeps_every_atom(tmp_path):
     atoms = [int(n) for n in re.findall(r"Loop time of \S+ on 2 procs for \d+ steps with (\d+) atoms", log)]
     state = parse_log(tmp_path / camp.runs[0].packing_folder / "log.lammps")
     assert state.stages[0].end["inserted"] == 60 and atoms[-1] == 60 + base  # every grain, on 2 ranks
+
+
+def test_a_gradual_stop_is_rendered_only_when_asked_and_is_continuous():
+    """move_wall.stop_time: the deck's wall formula starts decelerating at t_s and the recorded
+    travel includes v_s T / 2; without it no stop variable is rendered."""
+    move = {"stage": "move_wall", "wall_velocity": 0.02, "time": 5.0, "stop_time": 2.0}
+    s = scene(protocol=[{"stage": "fill", "height": 40.0}, {"stage": "settle"}, move, {"stage": "relax"}])
+    _, motion = decks(s)
+    assert "variable        wall_stop_begin equal 5\n" in motion and "wall_stop_time equal 2\n" in motion
+    assert "variable        wall_z0 equal 0.12\n" in motion  # v_s (t_s + T/2) once stopped
+    assert "wall_stop" not in decks(scene())[1]
+    spec = s.protocol[2]
+    assert spec.travel == pytest.approx(0.12) and spec.total_time == 7.0
+    z = [spec.displacement(t) for t in (4.999999, 5.0, 5.000001, 6.999999, 7.0, 9.0)]
+    assert z[1] == pytest.approx(0.1) and abs(z[2] - z[0]) < 1e-7  # no jump where the stop begins
+    assert (z[4] - z[3]) / 1e-6 == pytest.approx(0.0, abs=1e-6)  # at rest at the end
+    assert z[4] == z[5] == pytest.approx(0.12)
+
+
+@pytest.mark.parametrize("where", [{"container": {"radius": 3.0, "wall_backend": "zcylinder"}},
+                                   {"engine": "liggghts"}])
+def test_a_gradual_stop_needs_the_region_wall(where):
+    move = {"stage": "move_wall", "wall_velocity": 0.02, "time": 5.0, "stop_time": 2.0}
+    with pytest.raises(CampaignError) as exc:
+        scene(protocol=[{"stage": "fill", "height": 40.0}, {"stage": "settle"}, move, {"stage": "relax"}], **where)
+    assert "protocol[2].stop_time = 2 tau" in str(exc.value) and "cannot decelerate" in str(exc.value)

@@ -21,6 +21,7 @@ import pandas as pd
 from granwall.analysis.dumps import (WALL_COLUMNS, Snapshot, box_lower_corner, read_atoms,  # noqa: F401 - re-exported
                                      read_pairs, read_snapshot)
 from granwall.deck import liggghts
+from granwall.model.schema import MoveWall
 from granwall.runfolder import DamagedFile, Outdir, RunFolder
 from granwall.runfolder.files import LOG
 from granwall.runfolder.outdir import ANALYSIS  # noqa: F401 - the analysis folder, re-exported
@@ -114,6 +115,17 @@ class Run:
         if m is None:
             return None
         return float(m["time"]) if m.get("time") else float(m["distance"]) / abs(float(m["wall_velocity"]))
+
+    @cached_property
+    def move_spec(self) -> MoveWall | None:
+        """The first move_wall stage, validated; None for a packing run."""
+        m = self.move
+        return None if m is None else MoveWall.model_validate({k: v for k, v in m.items() if v is not None})
+
+    def wall_displacement(self, t: float) -> float:
+        """Side-wall displacement (d) a time t (tau) after the first movement began (its
+        deceleration included, move_wall.stop_time); 0 for a packing run."""
+        return 0.0 if self.move_spec is None else self.move_spec.displacement(t)
 
     def stage(self, label: str) -> dict | None:
         return next((s for s in self.stages if s.get("label") == label), None)

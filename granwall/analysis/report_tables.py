@@ -67,13 +67,13 @@ def paper_model(run: Run) -> str | None:
 
 def profile_blocks(run: Run):
     """(source, label, block, step, travel, table) of every series block, then every stage end."""
-    v = run.wall_velocity or 0.0
     series = run.file("move_wall", "series.dat")
     if series.exists():
         blocks = read_profile(series, run.profile_slabs)
         start = move_start(run) or blocks[0].step  # the wall starts with the stage, not the first block
         for k, block in enumerate(blocks):
-            yield "series", "move_wall", k, block.step, v * (block.step - start) * run.timestep, block.table
+            yield ("series", "move_wall", k, block.step, run.wall_displacement((block.step - start) * run.timestep),
+                   block.table)
     for label in run.labels():
         path = run.file(label, "profile.dat")
         if path.exists():

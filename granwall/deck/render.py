@@ -58,13 +58,19 @@ class StagePlan:
     skip_run: bool = False  # resumed after the stage's run: only its sample is left
     dt: float = 1e-4  # tau
     profile_average: tuple[int, int] = (0, 0)  # (Nevery, Nrepeat) of the movement's profile averages
+    stop_steps: int = 0  # the last steps of a move, over which the wall decelerates to rest
+
+    @property
+    def stop_begin(self) -> float:
+        """Time (tau) from the movement's start at which the wall begins to decelerate."""
+        return (self.max_steps - self.stop_steps) * self.dt
 
     @property
     def wall_z1(self) -> float:
         """Side-wall displacement (d) when the stage ends."""
         if self.kind != "move_wall":
             return self.wall_z0
-        return self.wall_z0 + self.spec.wall_velocity * self.max_steps * self.dt
+        return self.wall_z0 + self.spec.wall_velocity * (self.max_steps - self.stop_steps / 2) * self.dt
 
 
 @dataclass(frozen=True)
@@ -126,7 +132,9 @@ def plan_stage(scene: Scene, spec, label: str) -> StagePlan:
                          check_steps=steps(spec.check_every, dt), sample=sample)
     if isinstance(spec, MoveWall):
         every = steps(obs.profiles.every, dt) if obs.profiles else 0
-        return StagePlan("move_wall", label, spec, steps(spec.duration, dt), profile_steps=every, sample=sample,
+        stop = steps(spec.stop_time, dt) if spec.stop_time > 0 else 0
+        return StagePlan("move_wall", label, spec, steps(spec.duration, dt) + stop, profile_steps=every,
+                         sample=sample, stop_steps=stop,
                          profile_average=average_spacing(every, obs.profiles.samples) if obs.profiles else (0, 0))
     raise TypeError(f"unknown stage {spec!r}")
 

@@ -23,7 +23,7 @@ BYTES_PER_SLAB, BYTES_PER_PROFILE_ROW, BYTES_PER_THERMO_LINE = 100, 40, 100
 
 def stage_duration(stage) -> float:
     """Longest a stage can run (tau): its cap, or the wall movement's duration."""
-    return stage.duration if isinstance(stage, MoveWall) else stage.max_time
+    return stage.total_time if isinstance(stage, MoveWall) else stage.max_time
 
 
 def budget_problems(scene: Scene) -> list[tuple[str, str]]:

@@ -72,7 +72,7 @@ def stage_time(scene: Scene, stage, typical: bool = False) -> float:
     if isinstance(stage, Fill):
         return fill_steps(scene, stage) * scene.timestep
     if isinstance(stage, MoveWall):
-        return stage.duration
+        return stage.total_time
     if isinstance(stage, Quiesce):
         return stage.max_time * (QUIESCE_FRACTION.get(stage.stage, 1.0) if typical else 1.0)
     return 0.0

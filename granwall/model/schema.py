@@ -227,6 +227,9 @@ class MoveWall(Strict):
     wall_velocity: Real = Field(..., description="v_s (d/tau): > 0 moves up (+z), < 0 down")
     time: Optional[Real] = Field(None, gt=0, le=MAX_TIME, description="duration t_s of the movement (tau)")
     distance: Optional[Real] = Field(None, gt=0, le=MAX_HEIGHT, description="wall travel Delta z (d)")
+    stop_time: Real = Field(0.0, ge=0, le=MAX_TIME, description="T (tau): after time or distance the wall "
+                            "decelerates uniformly to rest over T, travelling a further v_s T / 2; "
+                            "0 stops it within one step, as the paper's wall")
 
     @model_validator(mode="after")
     def _one_of_time_distance(self):
@@ -248,9 +251,21 @@ class MoveWall(Strict):
         return self.time if self.time is not None else self.distance / abs(self.wall_velocity)
 
     @property
+    def total_time(self) -> float:
+        """Duration of the movement and of the wall's deceleration (tau)."""
+        return self.duration + self.stop_time
+
+    @property
     def travel(self) -> float:
-        """Signed wall displacement at the end of the movement (d)."""
-        return self.wall_velocity * self.duration
+        """Signed wall displacement at the end of the movement, deceleration included (d)."""
+        return self.displacement(self.total_time)
+
+    def displacement(self, t: float) -> float:
+        """Signed wall displacement (d) a time t (tau) after the movement began: v_s t up to the
+        duration t_s, then v_s (t - (t - t_s)^2 / (2 T)) while it decelerates over T, then constant."""
+        t = min(max(t, 0.0), self.total_time)
+        late = max(t - self.duration, 0.0)
+        return self.wall_velocity * (t - (late * late / (2.0 * self.stop_time) if late else 0.0))
 
 
 Stage = Annotated[Union[Fill, Settle, MoveWall, Relax], Field(discriminator="stage")]
@@ -303,6 +318,7 @@ class Scene(Strict):
         _check_protocol(self.protocol)
         _check_timestep(self)
         _check_engine(self)
+        _check_wall_stop(self)
         return self
 
     @property
@@ -412,6 +428,17 @@ def _check_engine(scene: Scene) -> None:
     for refused, what, why in refusals:
         if refused:
             raise ValueError(f"{what} with engine = 'liggghts': {why}")
+
+
+def _check_wall_stop(scene: Scene) -> None:
+    """A gradual stop needs a wall whose position follows a formula: the region backend."""
+    for k, s in enumerate(scene.protocol):
+        if isinstance(s, MoveWall) and s.stop_time > 0 and (scene.engine == "liggghts" or
+                                                             scene.container.backend != "region"):
+            where = "engine = 'liggghts'" if scene.engine == "liggghts" else "container.wall_backend = 'zcylinder'"
+            raise ValueError(f"protocol[{k}].stop_time = {s.stop_time:g} tau with {where}: a zcylinder wall moves at "
+                             "one constant shear velocity per fix, so it cannot decelerate; use stop_time = 0, or "
+                             "wall_backend 'region' on LAMMPS")
 
 
 def _check_timestep(scene: Scene) -> None:
