@@ -78,7 +78,7 @@ def test_provenance_is_the_runs_parameters(campaign):
         assert str(m["versions"]["lammps"]) in row["engine"] and row["engine"].startswith("LAMMPS ")
         assert row["granwall_version"] == m["versions"]["granwall"]
     up = runs_by_kind(root)["up"]
-    assert "move_wall (v_s = 0.1 d/τ for 3 τ)" in prov.loc[up.name, "protocol"]
+    assert "move_wall (v_s = 0.1 d/τ for 3 τ, stopped at once)" in prov.loc[up.name, "protocol"]
     md = (folder / "report.md").read_text()
     block = md_table(md, "what").set_index("what")["value"]
     assert block["grains N"] == "200" and block["container radius R (d)"] == "3"

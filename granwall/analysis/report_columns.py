@@ -30,6 +30,9 @@ TABLES = {
     "damaged": "one row per analysis step left out because an output file failed its check",
     "flags": "one row per flagged stage-end state: the mark its numbers carry in this report and why",
     "upward": "one row per upward run: saturation stress and pile height during and after the movement",
+    "fronts": "one row per upward run and 10 d band of height: the wall travel at which the band's mean σ_zz "
+              "has gone half-way down to its minimum during the movement, and half-way back up (bottom-up: "
+              "the travels grow with z)",
     "janssen_after_motion": "one row per upward run after relaxation, with its original packing's Vanel-Clement fit",
     "downward": "one row per downward run: the stress near the base before, during and after",
     "dz_rings": "one row per interval of a motion run: δz at the wall and in the centre",
@@ -120,6 +123,7 @@ OWN = {
     ("provenance", "wall_seconds"): ("s", "wall-clock time of the run"),
     # runs
     ("runs", "move_time"): ("τ", "duration t_s of the wall movement"),
+    ("runs", "stop_time"): ("τ", "time T over which the wall then decelerated to rest (0: stopped within one step)"),
     ("runs", "paper_fit"): ("", "the fit the paper uses for this state: vanel_clement (original packing), janssen "
                                 "(after upward motion), none (downward)"),
     ("runs", "janssen_fit"): ("", "ok, or undetermined (a standard error above its value: no numbers given)"),
@@ -235,6 +239,14 @@ OWN = {
     ("flags", "reason"): ("", "the validity flags of that state, '; '-separated"),
     ("warnings", "count"): ("", "how many times the run's log has this warning"),
     # report comparison tables
+    ("fronts", "band"): ("d", "the band of height z_lo-z_hi (slab centres)"),
+    ("fronts", "sigma_orig"): ("mg/d²", "the band's mean σ_zz in the original packing"),
+    ("fronts", "sigma_min"): ("mg/d²", "its smallest value during the movement (series)"),
+    ("fronts", "travel_at_min"): ("d", "wall travel Δz at that minimum"),
+    ("fronts", "travel_half_drop"): ("d", "first travel at which it has gone half-way from sigma_orig to sigma_min"),
+    ("fronts", "sigma_end"): ("mg/d²", "its value in the last profile of the movement"),
+    ("fronts", "travel_half_rise"): ("d", "first travel after the minimum at which it has come half-way back up to "
+                                          "sigma_end; empty where it came back by less than a tenth of its drop"),
     ("upward", "travel_total"): ("d", "the wall's travel at the end of the movement"),
     ("upward", "sigma_orig"): ("mg/d²", "saturation stress σ_base of the original packing"),
     ("upward", "sigma_min"): ("mg/d²", "smallest σ_base during the movement (series)"),

@@ -23,7 +23,7 @@ from granwall.analysis import report_provenance as provenance
 from granwall.analysis.observables import ZetaRegions
 
 #: The runs table as shown: its columns, in order (those present).
-RUN_COLUMNS = ["run", "kind", "status", "wall_velocity", "travel", "stage", "pile_height", "packing_fraction",
+RUN_COLUMNS = ["run", "kind", "status", "wall_velocity", "stop_time", "travel", "stage", "pile_height", "packing_fraction",
                "sigma_base", "sigma_bottom", "base_load", "floor_load", "wall_fraction", "closure_rms", "paper_fit",
                "janssen_fit", "janssen_l", "janssen_kappa", "janssen_rms", "vanel_clement_fit", "vanel_clement_a",
                "vanel_clement_l", "vanel_clement_rms", "zeta_bulk", "zeta_wall", "zeta_wall_top", "coulomb_wall",
@@ -32,7 +32,7 @@ RUN_COLUMNS = ["run", "kind", "status", "wall_velocity", "travel", "stage", "pil
 LABELS = {"run", "kind", "status", "packing", "stage", "label", "source", "model", "region", "interval", "paper_fit",
           "janssen_fit", "vanel_clement_fit", "flags", "n_flags", "quiescent", "warnings", "block", "step",
           "wall_velocity", "travel", "time", "time_since_move", "weight", "z_start_min", "z_image_max", "n",
-          "n_points", "move_time"}
+          "n_points", "move_time", "stop_time"}
 #: (value column, stderr column) of the runs table's fits; shown as 'value ± error'.
 RUN_FITS = {"janssen_l": ("janssen_fit", "janssen_l_stderr"), "janssen_kappa": ("janssen_fit", "janssen_kappa_stderr"),
             "vanel_clement_a": ("vanel_clement_fit", "vanel_clement_a_stderr"),
@@ -46,7 +46,8 @@ FIGURE_NOTES = {
        "gives σ_base before, at its minimum during the movement (with the travel there and scaled by ρgR), at "
        "the end of the movement and after relaxation.",
     3: "granwall: fig02_profiles_<run> of the upward runs slower than 1e-3 d/τ; their minimum, the travel at it "
-       "and its scaled value are in the 'upward' table under Fig. 2.",
+       "and its scaled value are in the 'upward' table under Fig. 2. The 'fronts' table below follows every upward "
+       "run's drop (and, where the stress comes back, its rise) band by band up the pile.",
     4: "granwall: fig04_final_profiles, the last stage-end profile of every original packing and upward run with "
        "its paper's fit; final σ_base and height change in the 'upward' table under Fig. 2.",
     5: "granwall: fig05_fits_<run>, the original packing with its Vanel-Clement fit against the relaxed packing "

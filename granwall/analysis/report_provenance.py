@@ -62,7 +62,8 @@ def stage_text(stage: dict) -> str:
         v = stage.get("wall_velocity")
         span = (f"for {_num(stage['time'])} τ" if stage.get("time") else
                 f"over Δz = {_num(stage.get('distance'))} d")
-        return f"move_wall (v_s = {_num(v)} d/τ {span})"
+        stop = (f", then to rest over {_num(stage['stop_time'])} τ" if stage.get("stop_time") else ", stopped at once")
+        return f"move_wall (v_s = {_num(v)} d/τ {span}{stop})"
     rest = ", ".join(f"{k} {_num(v)}" for k, v in stage.items() if k != "stage")
     return f"{kind} ({rest})"
 

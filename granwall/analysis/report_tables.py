@@ -198,7 +198,8 @@ def analyze_motion(run: Run, runs: dict[str, Run], setup: obs.Setup, c: Collecto
 def run_row(run: Run, c: Collector) -> dict:
     """Row of the runs table: wall velocity, fits, kappa, closure and zeta means at the last stage."""
     row = dict(run=run.name, kind=run.kind, status=run.status, packing=run.manifest.get("packing"),
-               wall_velocity=run.wall_velocity, move_time=run.move_time)
+               wall_velocity=run.wall_velocity, move_time=run.move_time,
+               stop_time=None if run.move_spec is None else run.move_spec.stop_time)
     ends = c.ends.get(run.name, {})
     if run.status != "done" or not ends:
         return row
