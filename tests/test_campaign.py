@@ -76,6 +76,12 @@ def test_sweep_over_a_packing_field_makes_distinct_packings():
     assert len(campaign.from_dict(raw).packings()) == 2
 
 
+def test_a_null_sweep_value_takes_the_default_and_names_it():
+    camp = campaign.from_dict(dict(GOOD, sweep={"axes": {"contact.kt": [None, 2e5]}}))
+    assert [r.scene.contact.kt_value for r in camp.runs] == [pytest.approx(2e5 * 2 / 7), 2e5]
+    assert camp.runs[0].folder.startswith("ok_ktdefault-") and camp.runs[1].folder.startswith("ok_kt200000-")
+
+
 def test_bad_sweep_axis_names_the_axis():
     raw = dict(GOOD, sweep={"axes": {"contact.nope": [1]}})
     assert "sweep axis 'contact.nope'" in error_of(raw)

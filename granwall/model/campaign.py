@@ -303,4 +303,5 @@ _SHORT = {"wall_velocity": "v", "time": "t", "distance": "dz", "count": "N", "ra
 def _short(path: str, value: Any) -> str:
     key = path.split(".")[-1]
     text = f"{value:+g}" if key == "wall_velocity" else (f"{value:g}" if isinstance(value, float) else str(value))
+    text = "default" if value is None else text
     return re.sub(r"[^A-Za-z0-9.+-]", "", f"{_SHORT.get(key, key)}{text}")
