@@ -113,3 +113,16 @@ def test_readme_example_and_shipped_campaigns_are_valid():
     assert len(campaign.from_dict(yaml.safe_load(block)).runs) == 3
     for path in sorted((root / "campaigns").glob("*.yaml")):
         assert campaign.load(path).runs, path
+
+
+def test_inert_fields_at_their_defaults_stay_out_of_a_runs_identity():
+    """stop_time = 0 and layers = 1 render the deck granwall rendered before those fields existed:
+    a run made then is not stale now; set to anything else they are part of the identity."""
+    plain = campaign.from_dict(GOOD).runs[0].scene
+    params = campaign.identity_params(plain)
+    assert "stop_time" not in params["protocol"][2] and "layers" not in params["protocol"][0]
+    assert "layer_ke" not in params["protocol"][0] and params["protocol"][2]["wall_velocity"] == 0.01
+    changed = campaign.from_dict(with_("protocol.2.stop_time", 2.0)).runs[0].scene
+    assert campaign.identity_params(changed)["protocol"][2]["stop_time"] == 2.0
+    layered = campaign.from_dict(with_("protocol.0.layers", 3)).runs[0].scene
+    assert campaign.identity_params(layered)["protocol"][0]["layers"] == 3

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from granwall.execute import pipeline
+from granwall.model import campaign
 from granwall.runfolder import Outdir, RunFolderError
 from scenes import run_small, small_campaign
 
@@ -147,3 +148,21 @@ def test_a_gradual_stop_brings_the_wall_to_rest_over_stop_time(small_run):
     assert move["end_step"] - move["begin_step"] == 15_000
     deck = (out / slow.runs[0].folder / m["deck"]).read_text()
     assert "variable        wall_stop_time equal 1\n" in deck
+
+
+def test_a_layered_pour_lets_each_layer_settle_before_the_next(tmp_path):
+    """fill.layers = 3: three pours of 67, 67 and 66 grains; before the second and the third the
+    pile's E_k per grain is down to layer_ke (the deck's own GRANWALL-LAYER lines)."""
+    layered = campaign.from_dict({
+        "name": "layered", "particles": {"count": 200}, "container": {"radius": 3.0}, "timestep": 4e-4,
+        "protocol": [{"stage": "fill", "height": 25.0, "thickness": 6.0, "layers": 3, "layer_ke": 1e-4,
+                      "layer_max_time": 30.0}, {"stage": "settle", "max_time": 10.0, "check_every": 0.5}],
+        "observe": {"thermo_every": 0.5, "profiles": None, "contacts": None, "snapshots": False}})
+    outcome = pipeline.run_campaign(layered, tmp_path)
+    assert not outcome.failed, outcome.failed
+    folder = tmp_path / layered.runs[0].packing_folder
+    lines = [ln.split() for ln in (folder / "log.lammps").read_text().splitlines() if ln.startswith("GRANWALL-LAYER")]
+    assert [int(ln[5]) for ln in lines] == [67, 134]
+    assert all(float(ln[7]) <= 1e-4 for ln in lines)
+    fill = next(s for s in manifest(folder)["stages"] if s["label"] == "fill")
+    assert fill["inserted"] == 200

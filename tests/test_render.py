@@ -139,6 +139,19 @@ def test_a_gradual_stop_is_rendered_only_when_asked_and_is_continuous():
     assert z[4] == z[5] == pytest.approx(0.12)
 
 
+def test_a_layered_pour_renders_one_pour_per_layer_and_the_liggghts_deck_refuses_it():
+    fill = {"stage": "fill", "height": 40.0, "layers": 4, "layer_ke": 1e-5, "layer_max_time": 20.0}
+    s = scene(protocol=[fill, {"stage": "settle"}])
+    packing = render.render_deck(s, "packing", {"name": "r", "hash": "0123456789"}).text
+    pours = re.findall(r"^fix +pour mobile pour (\d+) 1 (\d+) ", packing, re.M)
+    assert [int(n) for n, _ in pours] == [75, 75, 75, 75] and len({seed for _, seed in pours}) == 4
+    assert packing.count('if              "${ke_pp} <= 1e-05" then') == 3  # no settling after the last layer
+    assert "fill_settle" not in decks(scene())[0]
+    with pytest.raises(CampaignError) as exc:
+        scene(protocol=[fill, {"stage": "settle"}], engine="liggghts")
+    assert "fill.layers > 1 with engine = 'liggghts'" in str(exc.value)
+
+
 @pytest.mark.parametrize("where", [{"container": {"radius": 3.0, "wall_backend": "zcylinder"}},
                                    {"engine": "liggghts"}])
 def test_a_gradual_stop_needs_the_region_wall(where):

@@ -59,6 +59,7 @@ class StagePlan:
     dt: float = 1e-4  # tau
     profile_average: tuple[int, int] = (0, 0)  # (Nevery, Nrepeat) of the movement's profile averages
     stop_steps: int = 0  # the last steps of a move, over which the wall decelerates to rest
+    layers: tuple = ()  # a layered fill's layers: {count, total, seed, chunks, settle_checks}
 
     @property
     def stop_begin(self) -> float:
@@ -125,8 +126,9 @@ def plan_stage(scene: Scene, spec, label: str) -> StagePlan:
         sample = {"contacts": contacts, "atoms": obs.snapshots or contacts}
     if isinstance(spec, Fill):
         chunk = steps(5.0, dt)
-        return StagePlan("fill", label, spec, steps(spec.max_time, dt), chunk_steps=chunk,
-                         max_chunks=math.ceil(steps(spec.max_time, dt) / chunk), sample=sample)
+        return StagePlan("fill", label, spec, steps(spec.longest_time, dt), chunk_steps=chunk,
+                         max_chunks=math.ceil(steps(spec.max_time, dt) / chunk), sample=sample,
+                         check_steps=steps(LAYER_CHECK, dt), layers=fill_layers(scene, spec, chunk))
     if isinstance(spec, Quiesce):
         return StagePlan(spec.stage, label, spec, steps(spec.max_time, dt),
                          check_steps=steps(spec.check_every, dt), sample=sample)
@@ -137,6 +139,24 @@ def plan_stage(scene: Scene, spec, label: str) -> StagePlan:
                          sample=sample, stop_steps=stop,
                          profile_average=average_spacing(every, obs.profiles.samples) if obs.profiles else (0, 0))
     raise TypeError(f"unknown stage {spec!r}")
+
+
+#: Interval (tau) between the checks of a layer's settling.
+LAYER_CHECK = 0.5
+
+
+def fill_layers(scene: Scene, fill: Fill, chunk: int) -> tuple:
+    """The layers of a layered pour (none for one continuous rain): grains in each and in all up
+    to it, the fix pour seed (the scene's seed + 1 for the first, as a one-layer pour), the cap
+    on its pour in chunks (max_time / layers) and on its settling in checks (layer_max_time)."""
+    if fill.layers == 1:
+        return ()
+    n, k = scene.particles.count, fill.layers
+    counts = [n // k + (i < n % k) for i in range(k)]
+    pour_chunks = math.ceil(steps(fill.max_time / k, scene.timestep) / chunk)
+    checks = math.ceil(fill.layer_max_time / LAYER_CHECK)
+    return tuple(dict(count=c, total=sum(counts[: i + 1]), seed=scene.seed + 1 + i, chunks=pour_chunks,
+                      settle_checks=checks, last=i == k - 1) for i, c in enumerate(counts))
 
 
 def geometry(scene: Scene) -> dict:

@@ -18,7 +18,7 @@ from granwall.deck import render
 from granwall.execute import engine
 from granwall.execute.resume import resume_point, trim_series
 from granwall.execute.runner import RunError, execute
-from granwall.model.campaign import Campaign, CampaignError, StatePoint
+from granwall.model.campaign import Campaign, CampaignError, StatePoint, identity_params
 from granwall.model.budget import profile_estimate
 from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
 from granwall import __version__
@@ -70,7 +70,7 @@ def render_run(run: StatePoint, kind: str, packing: Identity | None = None,
             scene = scene.model_copy(update={"observe": scene.observe.model_copy(update={"checkpoint_every": made})})
     restart = None if kind == "packing" else f"../{run.packing_folder}/{render.FINAL_RESTART}"
     deck = render.render_deck(scene, kind, {"name": folder, "hash": key}, restart=restart)
-    ident = identity(scene.model_dump(mode="json"), deck.text, __version__, engine_version(scene),
+    ident = identity(identity_params(scene), deck.text, __version__, engine_version(scene),
                      packing.key if packing else None)
     return deck, ident
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from granwall.model.schema import MoveWall, Quiesce, Scene
+from granwall.model.schema import Fill, MoveWall, Quiesce, Scene
 
 #: What one run may ask of LAMMPS and the disk, estimated from the scene before anything runs.
 MAX_STAGE_STEPS = 1e11  # steps of one stage (its time / dt)
@@ -23,7 +23,9 @@ BYTES_PER_SLAB, BYTES_PER_PROFILE_ROW, BYTES_PER_THERMO_LINE = 100, 40, 100
 
 def stage_duration(stage) -> float:
     """Longest a stage can run (tau): its cap, or the wall movement's duration."""
-    return stage.total_time if isinstance(stage, MoveWall) else stage.max_time
+    if isinstance(stage, MoveWall):
+        return stage.total_time
+    return stage.longest_time if isinstance(stage, Fill) else stage.max_time
 
 
 def budget_problems(scene: Scene) -> list[tuple[str, str]]:

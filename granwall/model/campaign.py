@@ -112,6 +112,18 @@ def state_point(scene: Scene) -> dict:
     return dump
 
 
+def identity_params(scene: Scene) -> dict:
+    """The resolved parameters that enter a run's identity: every field, defaults included, but
+    the protocol fields marked inert (schema.INERT) at their defaults, so that adding such a field
+    makes no finished run stale."""
+    full = scene.model_dump(mode="json")
+    for stage, spec in zip(full["protocol"], scene.protocol):
+        for name, info in type(spec).model_fields.items():
+            if (info.json_schema_extra or {}).get("inert") and getattr(spec, name) == info.default:
+                stage.pop(name, None)
+    return full
+
+
 def packing_key(scene: Scene) -> dict:
     """Everything that determines the original packing (not the wall movement)."""
     dump = state_point(scene)

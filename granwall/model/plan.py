@@ -66,11 +66,23 @@ def fill_steps(scene: Scene, fill: Fill) -> int:
     return round(min((batches - 1) * interval + interval / 2, fill.max_time) / scene.timestep)
 
 
+#: A layer of a layered pour settles, typically, in its last batch's fall plus this share of its cap.
+LAYER_SETTLE_FRACTION = 0.2
+
+
+def layer_settle_time(fill: Fill, typical: bool = False) -> float:
+    """Settling time (tau) of one layer of a layered pour: its cap, or typically its last batch's
+    fall from the top of the pour region plus LAYER_SETTLE_FRACTION of the cap."""
+    if not typical:
+        return fill.layer_max_time
+    return min(fill.layer_max_time, math.sqrt(2 * fill.height) + LAYER_SETTLE_FRACTION * fill.layer_max_time)
+
+
 def stage_time(scene: Scene, stage, typical: bool = False) -> float:
     """Duration (tau) of a stage: quiescence stages at their cap (an upper bound), or with
     ``typical`` at QUIESCE_FRACTION of it; the fill as fill_steps reckons it."""
     if isinstance(stage, Fill):
-        return fill_steps(scene, stage) * scene.timestep
+        return fill_steps(scene, stage) * scene.timestep + (stage.layers - 1) * layer_settle_time(stage, typical)
     if isinstance(stage, MoveWall):
         return stage.total_time
     if isinstance(stage, Quiesce):
@@ -80,10 +92,14 @@ def stage_time(scene: Scene, stage, typical: bool = False) -> float:
 
 def stage_work(scene: Scene, stage, typical: bool = False) -> float:
     """Work of a stage in dense-stage grain-steps: steps x mobile grains (half of them in the
-    fill) x DECK_COST of its kind."""
-    grains = scene.particles.count / (2 if isinstance(stage, Fill) else 1)
+    pour) x DECK_COST of its kind; a layered pour's settling counts the layers already in."""
+    if isinstance(stage, Fill):
+        n, k = scene.particles.count, stage.layers
+        pour = fill_steps(scene, stage) * n / 2 * DECK_COST["fill"]
+        settled = sum(n * (i + 1) / k for i in range(k - 1)) * layer_settle_time(stage, typical) / scene.timestep
+        return pour + settled * DECK_COST["settle"]
     steps = stage_time(scene, stage, typical) / scene.timestep
-    return steps * grains * DECK_COST.get(stage.stage, 1.0)
+    return steps * scene.particles.count * DECK_COST.get(stage.stage, 1.0)
 
 
 def core_seconds(scene: Scene, stages, throughput: float = ATOM_STEPS_PER_SECOND, typical: bool = False) -> float:

@@ -28,6 +28,10 @@ MAX_TIME = 1e8  # tau: any stage or interval
 MAX_STIFFNESS = 1e10  # mg/d
 MAX_DAMPING = 1e6  # 1/tau
 MAX_STAGES = 100
+MAX_LAYERS = 50  # layers of a layered pour
+#: Marks a field added after runs were made whose default renders the deck it rendered before the
+#: field existed: at its default it is left out of a run's identity (campaign.identity_params).
+INERT = {"inert": True}
 
 _EXPONENT_NUMBER = re.compile(r"[-+]?(?:\d[\d_]*(?:\.\d*)?|\.\d+)[eE][-+]?\d+")
 
@@ -153,7 +157,12 @@ class Fill(Strict):
     drop_height: Optional[Real] = Field(
         None, gt=0, le=MAX_HEIGHT, description="grains enter the pour region with the speed of a free fall from this "
         "height (d): a pour from drop_height without simulating the flight above 'height'; null = at rest")
-    max_time: Real = Field(5_000.0, gt=0, le=MAX_TIME, description="cap on the pour (tau)")
+    max_time: Real = Field(5_000.0, gt=0, le=MAX_TIME, description="cap on the pour (tau); with layers, "
+                           "max_time / layers on each layer's pour")
+    layers: int = Field(1, ge=1, le=MAX_LAYERS, json_schema_extra=INERT, description="pour the grains in this many equal layers, each left "
+                        "to settle before the next lands (1: one continuous rain, as the paper)")
+    layer_ke: Real = Field(1e-6, gt=0, le=1e3, json_schema_extra=INERT, description="a layer has settled once E_k per grain <= layer_ke (mgd)")
+    layer_max_time: Real = Field(100.0, gt=0, le=MAX_TIME, json_schema_extra=INERT, description="cap on each layer's settling (tau)")
 
     @model_validator(mode="after")
     def _drop_above_insertion(self):
@@ -161,6 +170,11 @@ class Fill(Strict):
             raise ValueError(f"fill.drop_height = {self.drop_height} d is below fill.height = {self.height} d: "
                              "grains can only enter the pour region falling from above it")
         return self
+
+    @property
+    def longest_time(self) -> float:
+        """Longest the fill can run (tau): its pours, and every layer but the last settling at its cap."""
+        return self.max_time + (self.layers - 1) * self.layer_max_time
 
     @property
     def entry_speed(self) -> float:
@@ -227,7 +241,7 @@ class MoveWall(Strict):
     wall_velocity: Real = Field(..., description="v_s (d/tau): > 0 moves up (+z), < 0 down")
     time: Optional[Real] = Field(None, gt=0, le=MAX_TIME, description="duration t_s of the movement (tau)")
     distance: Optional[Real] = Field(None, gt=0, le=MAX_HEIGHT, description="wall travel Delta z (d)")
-    stop_time: Real = Field(0.0, ge=0, le=MAX_TIME, description="T (tau): after time or distance the wall "
+    stop_time: Real = Field(0.0, ge=0, le=MAX_TIME, json_schema_extra=INERT, description="T (tau): after time or distance the wall "
                             "decelerates uniformly to rest over T, travelling a further v_s T / 2; "
                             "0 stops it within one step, as the paper's wall")
 
@@ -418,6 +432,8 @@ def _check_engine(scene: Scene) -> None:
          "wall/gran/region; its side wall is the zcylinder primitive: use 'auto' or 'zcylinder'"),
         (scene.base.layout == "random", "base.layout = 'random'", "LIGGGHTS' create_atoms random has no overlap "
          "check; use the 'lattice' base"),
+        (_has_fill(scene) and scene.fill.layers > 1, "fill.layers > 1", "the LIGGGHTS deck pours in one "
+         "continuous rain; use layers = 1"),
         (any(isinstance(s, Quiesce) and s.rattlers == "quench" for s in scene.protocol),
          "protocol rattlers = 'quench'", "the LIGGGHTS deck offers 'exclude' and 'report' only"),
     ]
