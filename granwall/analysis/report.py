@@ -24,7 +24,8 @@ from granwall.runfolder import RunFolderError
 
 #: Modules whose source enters the fingerprint (a code change re-analyses).
 CODE = ["readers.py", "dumps.py", "observables.py", "fits.py", "figures.py", "report.py", "report_tables.py",
-        "report_pages.py", "report_provenance.py", "report_columns.py", "report_paper.py"]
+        "report_pages.py", "report_provenance.py", "report_columns.py", "report_paper.py", "paper_captions.py",
+        "propagation.py", "replicates.py"]
 
 
 def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1, pdf: bool = False) -> Path:
@@ -48,6 +49,7 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
     from granwall.analysis.report_pages import write_pages  # noqa: PLC0415 - heavy imports only when there is work
     from granwall.analysis.report_provenance import provenance  # noqa: PLC0415
     from granwall.analysis.report_tables import collect  # noqa: PLC0415
+    from granwall.analysis.replicates import replicates  # noqa: PLC0415
 
     try:
         c = collect(runs)
@@ -56,6 +58,8 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
         figures.FORMATS = ("png", "pdf") if pdf else ("png",)
         figs = draw(c, staging, jobs)
         frames = c.frames() | {"provenance": provenance(runs)}
+        frames["replicates"] = replicates(frames["runs"], {n: r.params for n, r in runs.items()},
+                                          {n: r.params.get("seed") for n, r in runs.items()})
         files = [p for name, df in frames.items() for p in write_table(df, staging / name)]
         files += write_pages(frames, figs, staging)
         publish(staging, out, files + figs, stamp)

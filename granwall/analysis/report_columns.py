@@ -30,6 +30,8 @@ TABLES = {
     "damaged": "one row per analysis step left out because an output file failed its check",
     "flags": "one row per flagged stage-end state: the mark its numbers carry in this report and why",
     "upward": "one row per upward run: saturation stress and pile height during and after the movement",
+    "replicates": "one row per group of runs that differ only in the seed and per observable of the runs table: "
+                  "its spread over the seeds",
     "fronts": "one row per upward run and 10 d band of height: the wall travel at which the band's mean σ_zz "
               "has gone half-way down to its minimum during the movement, and half-way back up (bottom-up: "
               "the travels grow with z)",
@@ -239,6 +241,15 @@ OWN = {
     ("flags", "reason"): ("", "the validity flags of that state, '; '-separated"),
     ("warnings", "count"): ("", "how many times the run's log has this warning"),
     # report comparison tables
+    ("replicates", "group"): ("", "the group's first run, and how many other seeds it has"),
+    ("replicates", "seeds"): ("", "the seeds of the group's runs"),
+    ("replicates", "flagged"): ("", "members with a validity flag"),
+    ("replicates", "observable"): ("", "the runs table's column (its unit there)"),
+    ("replicates", "n"): ("", "members with a value"),
+    ("replicates", "mean"): ("", "mean over the members, in the observable's unit"),
+    ("replicates", "std"): ("", "sample standard deviation over the members (n - 1), in the observable's unit"),
+    ("replicates", "min"): ("", "smallest member value"),
+    ("replicates", "max"): ("", "largest member value"),
     ("fronts", "band"): ("d", "the band of height z_lo-z_hi (slab centres)"),
     ("fronts", "sigma_orig"): ("mg/d²", "the band's mean σ_zz in the original packing"),
     ("fronts", "sigma_min"): ("mg/d²", "its smallest value during the movement (series)"),

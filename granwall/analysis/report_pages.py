@@ -305,6 +305,13 @@ def blocks(frames: dict[str, pd.DataFrame], figs: list[Path]) -> list[tuple]:
     out += [("h2", "Runs"), ("p", "Each run at its last stage end. Fits read 'value ± standard error'; paper_fit "
                                   "names the fit the paper uses for that state.")]
     out += _table("runs", runs_table(runs, flagged) if len(runs) else runs)
+    reps = frames.get("replicates")
+    if reps is not None and len(reps):
+        out += [("h2", "Seed replicates"),
+                ("p", "Runs whose parameters differ only in the seed (the pour): each observable of the runs table "
+                      "as mean, sample standard deviation and range over the seeds, the spread one pour gives. "
+                      "flagged counts the members with a flag (section Flags): their numbers are in the spread.")]
+        out += _table("replicates", reps)
     out += [("h2", "Fits"),
             ("p", "Both forms fitted to every stage-end profile (slabs from 3 d above the base to 1 d below the top, "
                   "ρg fixed from the measured φ). ★ marks the paper's fit for that state: Vanel-Clement, eq. (2), for "
