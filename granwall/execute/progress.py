@@ -145,15 +145,16 @@ def live_progress(console, expected: dict[str, dict[str, int]] | None = None):
 
 def expected_steps(campaign) -> dict[str, dict[str, int]]:
     """{packing folder: {"fill": steps}}: each pour's length as the plan estimates it
-    (granwall.model.plan.fill_steps), for the progress of the fill by simulated time."""
-    from granwall.model.plan import fill_steps
+    (granwall.model.plan.stage_time: the pour, and a layered pour's settling), for the progress
+    of the fill by simulated time."""
+    from granwall.model.plan import stage_time
     from granwall.model.schema import Fill
 
     out = {}
     for run in campaign.runs:
         fills = [s for s in run.scene.protocol if isinstance(s, Fill)]
         if fills:
-            out[run.packing_folder] = {"fill": fill_steps(run.scene, fills[0])}
+            out[run.packing_folder] = {"fill": round(stage_time(run.scene, fills[0], typical=True) / run.scene.timestep)}
     return out
 
 
