@@ -11,12 +11,17 @@
 # 2. How much one pour decides (P and P*, paper-small's two original packings, differ by 27 % in the Vanel-Clement
 #    kappa): the same pour with seeds 11 and 12, each with the 1e-2 x 0.3 d move stopped both ways.
 # 3. Relaxations that ended above 1e-8 mgd at the 30 tau cap (flags F1-F4): the cap is 60 tau here.
+# Second round (appended to the sweep after the first nine ran): 1e-2 over 5 d stopped over 1 tau, the travel of
+# the paper's Fig. 10(b)-(c) (paper-small's instant stop there: P(zeta)'s peak at 0.28-0.32 after relaxation), and
+# 0.1 over 1.6 d both ways on seeds 11 and 12 (on 58712 the 1 tau stop keeps 12.6 % of the wall contacts above
+# zeta = 0.9 against 3.4 % for the instant stop: is that the pour's or the stop's?).
 #
 # The instant-stop run on seed 58712 repeats paper-small's U.01-0.3 with today's deck (its one shared ke/atom
 # compute; the same dynamics), so its numbers must match the first round's.
 #
-# Cost (granwall's cost model; granwall check): three pours of ~15-20 core-min each, then ~6 core-min per 0.3 d move with
-# its relaxation and ~20 for the 1.6 d move at 1e-2: ~2 core-hours, ~1 h on 2 otherwise idle cores. Run and analyse:
+# Cost (measured, first nine runs and three pours: 46 min of wall time with -j 2, sharing the 2 cores with two other
+# campaigns; 5,371 run-seconds, 05:36:48-06:22:20 UTC): pours of 8-13 min, ~5 min per 0.3 d move with its relaxation, ~25 min for the
+# 1.6 d move at 1e-2; the second round adds ~45 min for 1e-2 over 5 d and ~5 min per 0.1 x 1.6 d run. Run and analyse:
 #   granwall run campaigns/paper-small-stop.yaml -j 2        (interrupted: the same command with --resume)
 #   granwall analyze runs/paper-small-stop -o results/paper-small-stop
 name: paper-small-stop
@@ -49,7 +54,11 @@ observe:
 sweep:
   mode: zip
   axes:
-    seed:                             [58712, 58712, 58712, 58712, 58712, 11,    11,    12,    12]
-    protocol.move_wall.wall_velocity: [1.0e-2, 0.1,  1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2]
-    protocol.move_wall.distance:      [1.6,    1.6,  0.3,    0.3,    0.3,    0.3,    0.3,    0.3,    0.3]
-    protocol.move_wall.stop_time:     [1.0,    1.0,  1.0,    10.0,   0.0,    1.0,    0.0,    1.0,    0.0]
+    seed:                             [58712,  58712, 58712,  58712,  58712,  11,     11,     12,     12,
+                                       58712,  11,    11,     12,     12]
+    protocol.move_wall.wall_velocity: [1.0e-2, 0.1,   1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2,
+                                       1.0e-2, 0.1,   0.1,    0.1,    0.1]
+    protocol.move_wall.distance:      [1.6,    1.6,   0.3,    0.3,    0.3,    0.3,    0.3,    0.3,    0.3,
+                                       5.0,    1.6,   1.6,    1.6,    1.6]
+    protocol.move_wall.stop_time:     [1.0,    1.0,   1.0,    10.0,   0.0,    1.0,    0.0,    1.0,    0.0,
+                                       1.0,    1.0,   0.0,    1.0,    0.0]
