@@ -8,6 +8,7 @@ with upward moves or the original packing). Each function saves PNG and PDF.
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -66,7 +67,7 @@ def snapshot(panels: list[tuple[str, object]], initial, radius: float, stem: Pat
         ax.set_xlim(-radius - 0.5, radius + 0.5)
         ax.set_ylim(0, max(snap.positions[:, 2].max() + 2, 5))
         ax.set_aspect("equal")
-        ax.set_title(title, fontsize=9)
+        panel_title(ax, title)
         ax.set_xlabel(r"$x$ ($d$)")
     axes[0][0].set_ylabel(Z_LABEL)
     return save(fig, stem)
@@ -168,7 +169,7 @@ def dz_figure(panels: list[dict], radius: float, stem: Path, title: str = "") ->
         ax.set_yscale("log")
         ax.set_xlabel(r"$\delta z / d$")
         ax.set_ylabel(r"$P(\delta z)$ ($1/d$)")
-        ax.set_title(p["label"], fontsize=9)
+        panel_title(ax, p["label"])
         _dz_map(axes[1][col], p["map"], radius)
     fig.suptitle(title, fontsize=10)
     return save(fig, stem)
@@ -189,6 +190,13 @@ def _dz_map(ax, table, radius: float) -> None:
     ax.set_xlim(0, radius)
 
 
+def panel_title(ax, text: str, fontsize: int = 9) -> None:
+    """A panel's title, wrapped to the panel's width (run names are long and have no spaces)."""
+    width = ax.get_position().width * ax.figure.get_figwidth()  # inches
+    chars = max(12, int(width * 72 / (0.6 * fontsize)))
+    ax.set_title(textwrap.fill(text, chars, break_on_hyphens=False), fontsize=fontsize)
+
+
 def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
     """Fig. 10: P(zeta) of bulk (solid), wall (dashed), wall top (dot-dashed) contacts per panel.
     Each panel: {label, hists: {region: table with bin_lo, bin_hi, density}}."""
@@ -200,7 +208,7 @@ def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
             centre = (h["bin_lo"] + h["bin_hi"]) / 2
             ax.plot(centre, h["density"], ZETA_STYLES[region], label=f"{ZETA_NAMES[region]} (n={h['count'].sum()})")
         ax.set_xlabel(r"$\zeta = F_t / \mu F_n$")
-        ax.set_title(p["label"], fontsize=9)
+        panel_title(ax, p["label"])
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     axes[0][0].set_ylabel(r"$P(\zeta)$")
