@@ -262,3 +262,14 @@ def test_html_fits_a_1400px_screen(campaign):
     index = json.loads((folder / "index.json").read_text())
     assert "provenance.csv" in index["files"] and "report.html" in index["files"]
     assert np.isfinite(width)
+
+
+def test_the_top_bin_height_reads_a_peak_at_coulomb_against_the_plateau():
+    top_bin_height = report_paper.top_bin_height
+    lo = np.arange(25) * 0.04
+    flat = pd.DataFrame({"bin_lo": lo, "bin_hi": lo + 0.04, "density": np.ones(25)})
+    assert top_bin_height(flat) == pytest.approx(1.0)
+    peaked = flat.assign(density=np.where(lo >= 0.96 - 1e-9, 3.0, 1.0))
+    assert top_bin_height(peaked) == pytest.approx(3.0)
+    emptied = flat.assign(density=np.where(lo >= 0.96 - 1e-9, 0.25, 1.0))
+    assert top_bin_height(emptied) == pytest.approx(0.25)

@@ -212,6 +212,8 @@ OWN = {
     ("regions", "wall_top"): ("", "wall contacts in the top 15 % of the pile"),
     ("regions", "z0"): ("d", "pile height the regions are measured from"),
     ("zeta_peaks", "peak"): ("", "centre of the most populated ζ bin (bins 0.04 wide)"),
+    ("zeta_peaks", "top_bin"): ("", "P(ζ) in the top bin (0.96-1) over its mean over 0.3-0.9: > 1 a peak at the Coulomb "
+                                    "limit, ~1 none, < 1 a deficit (less noisy than the most populated bin)"),
     ("zeta_peaks", "mean"): ("", "mean ζ"), ("zeta_peaks", "coulomb_fraction"): ("", "fraction at ζ > 0.99"),
     ("zeta_peaks", "paper"): ("", "the paper's statement for this region and state (Fig. 10, Sec. V)"),
     # dz

@@ -259,9 +259,17 @@ def zeta_statement(kind: str, label: str, v: float | None, region: str) -> str:
     return "–"
 
 
+def top_bin_height(h: pd.DataFrame) -> float:
+    """P(zeta) in the top bin (0.96-1) over its mean over 0.3-0.9: > 1 a peak at the Coulomb limit,
+    ~1 none, < 1 a deficit (a histogram with bin_lo, bin_hi, density)."""
+    top = h.loc[h["bin_lo"] >= 0.96 - 1e-9, "density"]
+    plateau = h.loc[(h["bin_lo"] >= 0.3 - 1e-9) & (h["bin_hi"] <= 0.9 + 1e-9), "density"].mean()
+    return float(top.iloc[-1] / plateau) if len(top) and plateau > 0 else math.nan
+
+
 def zeta_peaks(frames: dict, flagged: dict) -> pd.DataFrame:
-    """Per region and stage end: n, the peak of P(zeta), mean and Coulomb fraction, and the paper's
-    statement for that state."""
+    """Per region and stage end: n, the peak of P(zeta), the top bin's height, mean and Coulomb
+    fraction, and the paper's statement for that state."""
     runs, summary, hist = _indexed(frames), frames["zeta_summary"], frames["zeta_hist"]
     out = []
     for row in summary.itertuples(index=False) if len(summary) else []:
@@ -270,6 +278,7 @@ def zeta_peaks(frames: dict, flagged: dict) -> pd.DataFrame:
         kind = runs.loc[row.run, "kind"] if row.run in runs.index else "?"
         key = (row.run, row.label)
         out.append(dict(run=row.run, label=row.label, region=row.region, n=row.n, peak=marked(peak, key, flagged, 2),
+                        top_bin=marked(top_bin_height(h), key, flagged, 2) if len(h) else "–",
                         mean=marked(row.mean, key, flagged, 3),
                         coulomb_fraction=marked(row.coulomb_fraction, key, flagged, 3),
                         paper=zeta_statement(kind, row.label, velocity(runs, row.run), row.region)))
