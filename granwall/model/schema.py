@@ -159,10 +159,13 @@ class Fill(Strict):
         "height (d): a pour from drop_height without simulating the flight above 'height'; null = at rest")
     max_time: Real = Field(5_000.0, gt=0, le=MAX_TIME, description="cap on the pour (tau); with layers, "
                            "max_time / layers on each layer's pour")
-    layers: int = Field(1, ge=1, le=MAX_LAYERS, json_schema_extra=INERT, description="pour the grains in this many equal layers, each left "
-                        "to settle before the next lands (1: one continuous rain, as the paper)")
-    layer_ke: Real = Field(1e-6, gt=0, le=1e3, json_schema_extra=INERT, description="a layer has settled once E_k per grain <= layer_ke (mgd)")
-    layer_max_time: Real = Field(100.0, gt=0, le=MAX_TIME, json_schema_extra=INERT, description="cap on each layer's settling (tau)")
+    layers: int = Field(1, ge=1, le=MAX_LAYERS, json_schema_extra=INERT,
+                        description="pour the grains in this many equal layers, each left to settle before the "
+                        "next lands (1: one continuous rain, as the paper)")
+    layer_ke: Real = Field(1e-6, gt=0, le=1e3, json_schema_extra=INERT,
+                           description="a layer has settled once E_k per grain <= layer_ke (mgd)")
+    layer_max_time: Real = Field(100.0, gt=0, le=MAX_TIME, json_schema_extra=INERT,
+                                 description="cap on each layer's settling (tau)")
 
     @model_validator(mode="after")
     def _drop_above_insertion(self):
@@ -241,9 +244,9 @@ class MoveWall(Strict):
     wall_velocity: Real = Field(..., description="v_s (d/tau): > 0 moves up (+z), < 0 down")
     time: Optional[Real] = Field(None, gt=0, le=MAX_TIME, description="duration t_s of the movement (tau)")
     distance: Optional[Real] = Field(None, gt=0, le=MAX_HEIGHT, description="wall travel Delta z (d)")
-    stop_time: Real = Field(0.0, ge=0, le=MAX_TIME, json_schema_extra=INERT, description="T (tau): after time or distance the wall "
-                            "decelerates uniformly to rest over T, travelling a further v_s T / 2; "
-                            "0 stops it within one step, as the paper's wall")
+    stop_time: Real = Field(0.0, ge=0, le=MAX_TIME, json_schema_extra=INERT,
+                            description="T (tau): after time or distance the wall decelerates uniformly to rest over "
+                            "T, travelling a further v_s T / 2; 0 stops it within one step, as the paper's wall")
 
     @model_validator(mode="after")
     def _one_of_time_distance(self):
