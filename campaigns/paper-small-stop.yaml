@@ -15,6 +15,7 @@
 # the paper's Fig. 10(b)-(c) (paper-small's instant stop there: P(zeta)'s peak at 0.28-0.32 after relaxation), and
 # 0.1 over 1.6 d both ways on seeds 11 and 12 (on 58712 the 1 tau stop keeps 12.6 % of the wall contacts above
 # zeta = 0.9 against 3.4 % for the instant stop: is that the pour's or the stop's?).
+# Third round: 1e-2 over 5 d both ways on seed 11 (07:32-08:05 UTC, 3,837 run-seconds).
 #
 # The instant-stop run on seed 58712 repeats paper-small's U.01-0.3 with today's deck (its one shared ke/atom
 # compute; the same dynamics), so its numbers must match the first round's.
@@ -55,10 +56,10 @@ sweep:
   mode: zip
   axes:
     seed:                             [58712,  58712, 58712,  58712,  58712,  11,     11,     12,     12,
-                                       58712,  11,    11,     12,     12]
+                                       58712,  11,    11,     12,     12,     11,     11]
     protocol.move_wall.wall_velocity: [1.0e-2, 0.1,   1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2, 1.0e-2,
-                                       1.0e-2, 0.1,   0.1,    0.1,    0.1]
+                                       1.0e-2, 0.1,   0.1,    0.1,    0.1,    1.0e-2, 1.0e-2]
     protocol.move_wall.distance:      [1.6,    1.6,   0.3,    0.3,    0.3,    0.3,    0.3,    0.3,    0.3,
-                                       5.0,    1.6,   1.6,    1.6,    1.6]
+                                       5.0,    1.6,   1.6,    1.6,    1.6,    5.0,    5.0]
     protocol.move_wall.stop_time:     [1.0,    1.0,   1.0,    10.0,   0.0,    1.0,    0.0,    1.0,    0.0,
-                                       1.0,    1.0,   0.0,    1.0,    0.0]
+                                       1.0,    1.0,   0.0,    1.0,    0.0,    0.0,    1.0]
