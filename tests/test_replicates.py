@@ -24,7 +24,7 @@ def test_runs_differing_only_in_the_seed_are_one_group_with_their_spread():
     runs = pd.DataFrame({"run": ["a", "b", "c", "stiff"], "kind": "packing", "status": "done",
                          "sigma_base": [30.0, 32.0, 34.0, 50.0], "zeta_wall": [0.3, 0.35, math.nan, 0.5],
                          "n_flags": [0, 1, 0, 0]})
-    table = replicates.replicates(runs, p, {n: q["seed"] for n, q in p.items()}).set_index("observable")
+    table = replicates.replicates(runs, p).set_index("observable")
     assert replicates.groups(p) == [["a", "b", "c"]]
     sigma = table.loc["sigma_base"]
     assert sigma["group"] == "a (+2 seeds)" and sigma["seeds"] == "1 2 3" and sigma["flagged"] == 1

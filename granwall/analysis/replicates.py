@@ -50,7 +50,7 @@ def spread(values: pd.Series) -> dict:
                 min=float(v.min()) if n else math.nan, max=float(v.max()) if n else math.nan)
 
 
-def replicates(runs: pd.DataFrame, params: dict[str, dict], seeds: dict[str, int]) -> pd.DataFrame:
+def replicates(runs: pd.DataFrame, params: dict[str, dict]) -> pd.DataFrame:
     """One row per group of seed replicates and observable of the runs table (its done runs only)."""
     done = runs[runs["status"] == "done"].set_index("run") if len(runs) else runs
     out = []
@@ -61,6 +61,6 @@ def replicates(runs: pd.DataFrame, params: dict[str, dict], seeds: dict[str, int
         for column in [c for c in OBSERVABLES if c in group]:
             row = spread(group[column])
             if row["n"]:
-                out.append(dict(group=label, kind=group["kind"].iloc[0], seeds=" ".join(str(seeds[n]) for n in names),
+                out.append(dict(group=label, kind=group["kind"].iloc[0], seeds=" ".join(str(params[n].get("seed")) for n in names),
                                 flagged=flagged, observable=column, **row))
     return pd.DataFrame(out)

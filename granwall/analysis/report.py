@@ -58,8 +58,7 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
         figures.FORMATS = ("png", "pdf") if pdf else ("png",)
         figs = draw(c, staging, jobs)
         frames = c.frames() | {"provenance": provenance(runs)}
-        frames["replicates"] = replicates(frames["runs"], {n: r.params for n, r in runs.items()},
-                                          {n: r.params.get("seed") for n, r in runs.items()})
+        frames["replicates"] = replicates(frames["runs"], {n: r.params for n, r in runs.items()})
         files = [p for name, df in frames.items() for p in write_table(df, staging / name)]
         files += write_pages(frames, figs, staging)
         publish(staging, out, files + figs, stamp)
