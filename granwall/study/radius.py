@@ -1,0 +1,119 @@
+"""The radius trend of the original packing and the lead on claim 8 (issue 17), from run folders.
+
+    python -m granwall.study.radius runs/radius runs/paper-r10 runs/claim8-r5 -o results/radius
+
+writes ``radius.csv`` (one row per original packing: the end of its settle), ``claim8.csv`` (one row
+per upward move at the end of its movement: the measured saturation stress over rho g R beside
+Janssen's with the mobilised friction), ``radius_trend.csv`` (the packings grouped by radius: mean
+and standard deviation over the pours) and ``radius_trend.png`` (each quantity against R, the
+paper's value at R = 10 d marked). Quantities and units: granwall.study.mobilisation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from granwall.analysis import observables as obs
+from granwall.analysis.readers import discover_runs, read_atoms, read_profile
+from granwall.study import mobilisation as mob
+
+#: The paper's values at R = 10 d for the original packing (Landry & Grest 2004, Sec. V and Fig. 10(a);
+#: kappa of the Vanel-Clement form from their Ref. [8], "slightly greater than 1", quoted in Sec. III).
+PAPER_R10 = {"wall_zeta_mean": 0.9, "kappa": 1.0}
+#: Quantities of the trend, in the figure's panel order.
+TREND = ["wall_zeta_mean", "wall_zeta_median", "wall_zeta_above_0.9", "mobilisation", "K_wall", "kappa",
+         "sigma_sat_scaled", "wall_share"]
+
+
+def state_row(run, label: str, model: str) -> dict:
+    """Every quantity of granwall.study.mobilisation for the end of stage ``label`` of ``run``."""
+    setup = obs.Setup.from_run(run)
+    block = read_profile(run.file(label, "profile.dat"), run.profile_slabs)[-1]
+    profile = obs.stress_profile(block.table, setup)
+    z0 = obs.pile_height(profile, setup)
+    atoms = read_atoms(run.file(label, "atoms.dump"))
+    contacts = mob.wall_contacts(atoms, setup, z0, obs.ZetaRegions().middle)
+    stage = run.stage(label) or {}
+    row = {"run": run.name, "state": label, "radius": setup.radius, "grains": setup.n_mobile,
+           "seed": run.params.get("seed"), "wall_velocity": run.wall_velocity,
+           "quiescent": stage.get("quiescent"), "ke_pp": stage.get("ke_pp")}
+    row |= mob.profile_summary(profile, setup, z0, model)
+    row |= mob.wall_summary(contacts, profile, setup, z0, obs.ZetaRegions().middle)
+    return row
+
+
+def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(original packings at the end of settle, upward moves at the end of move_wall)."""
+    packings, moves = [], []
+    for outdir in outdirs:
+        for run in discover_runs(Path(outdir)):
+            if run.status != "done":
+                continue
+            if run.kind == "packing":
+                packings.append(state_row(run, "settle", "vanel_clement"))
+            elif (run.wall_velocity or 0) > 0:
+                moves.append(state_row(run, "move_wall", "janssen"))
+    return pd.DataFrame(packings), claim8(pd.DataFrame(moves))
+
+
+def claim8(moves: pd.DataFrame) -> pd.DataFrame:
+    """Janssen's saturation stress with the mobilised friction beside the measured one."""
+    if moves.empty:
+        return moves
+    sigma_base = moves["sigma_zz_band"] / moves["rho_g_R"]
+    return moves.assign(
+        sigma_band_scaled=sigma_base,
+        janssen_pred_scaled=[mob.janssen_prediction(k, 0.5, m) for k, m in zip(moves["K_wall"], moves["mobilisation"])],
+        janssen_full_mobilisation=[mob.janssen_prediction(k, 0.5, 1.0) for k in moves["K_wall"]])
+
+
+def trend(packings: pd.DataFrame) -> pd.DataFrame:
+    """The packings grouped by radius: n pours, and mean and standard deviation of each quantity."""
+    grouped = packings.groupby("radius")[TREND]
+    out = grouped.mean().add_suffix("_mean").join(grouped.std().add_suffix("_std"))
+    return out.assign(pours=packings.groupby("radius").size()).reset_index()
+
+
+def plot(packings: pd.DataFrame, path: Path) -> None:
+    """One panel per quantity against R (d): each pour, the mean, the paper's value at 10 d."""
+    import matplotlib  # imported here: plotting is the slow part of the import
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 4, figsize=(13, 6), constrained_layout=True)
+    means = packings.groupby("radius")[TREND].mean()
+    for ax, name in zip(axes.ravel(), TREND):
+        ax.plot(packings["radius"], packings[name], "o", mfc="none", color="0.5", label="each pour")
+        ax.plot(means.index, means[name], "-s", color="C0", label="mean")
+        if name in PAPER_R10:
+            ax.plot([10.0], [PAPER_R10[name]], "*", ms=14, color="C3", label="paper, R = 10 d")
+        ax.set_xlabel("R (d)")
+        ax.set_title(name.replace("_", " "), fontsize=10)
+    axes[0, 0].legend(fontsize=8, loc="best")
+    fig.suptitle("Original packing, middle of the pile (0.25-0.75 of its height): against the radius")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("outdirs", nargs="+", type=Path)
+    parser.add_argument("-o", "--out", type=Path, required=True)
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    packings, moves = collect(args.outdirs)
+    packings.to_csv(args.out / "radius.csv", index=False, float_format="%.6g")
+    moves.to_csv(args.out / "claim8.csv", index=False, float_format="%.6g")
+    if not packings.empty:
+        trend(packings).to_csv(args.out / "radius_trend.csv", index=False, float_format="%.6g")
+        plot(packings, args.out / "radius_trend.png")
+    print(f"{len(packings)} packing(s), {len(moves)} upward move(s) -> {args.out}")
+
+
+if __name__ == "__main__":
+    main()
