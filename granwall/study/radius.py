@@ -78,6 +78,24 @@ def trend(packings: pd.DataFrame) -> pd.DataFrame:
     return out.assign(pours=packings.groupby("radius").size()).reset_index()
 
 
+def _cell(mean: float, std: float, digits: int = 3) -> str:
+    """'mean +/- std' (std over the pours; the mean alone for one pour)."""
+    if not math.isfinite(mean):
+        return "-"
+    return f"{mean:.{digits}g}" + (f" +/- {std:.2g}" if math.isfinite(std) else "")
+
+
+def markdown(table: pd.DataFrame) -> str:
+    """The trend table as Markdown: one row per radius, mean +/- standard deviation over the pours."""
+    head = "| R (d) | pours | " + " | ".join(n.replace("_", " ") for n in TREND) + " |"
+    rows = [head, "|" + "---|" * (len(TREND) + 2)]
+    for _, r in table.iterrows():
+        cells = [_cell(r[f"{n}_mean"], r[f"{n}_std"]) for n in TREND]
+        rows.append(f"| {r['radius']:g} | {int(r['pours'])} | " + " | ".join(cells) + " |")
+    paper = " | ".join(f"{PAPER_R10[n]:g}" if n in PAPER_R10 else "" for n in TREND)
+    return "\n".join(rows + [f"| 10 (paper) | | {paper} |"]) + "\n"
+
+
 def plot(packings: pd.DataFrame, path: Path) -> None:
     """One panel per quantity against R (d): each pour, the mean, the paper's value at 10 d."""
     import matplotlib  # imported here: plotting is the slow part of the import
@@ -88,11 +106,14 @@ def plot(packings: pd.DataFrame, path: Path) -> None:
     fig, axes = plt.subplots(2, 4, figsize=(13, 6), constrained_layout=True)
     means = packings.groupby("radius")[TREND].mean()
     for ax, name in zip(axes.ravel(), TREND):
-        ax.plot(packings["radius"], packings[name], "o", mfc="none", color="0.5", label="each pour")
+        err = packings.get(f"{name}_err")
+        ax.errorbar(packings["radius"], packings[name], yerr=err, fmt="o", mfc="none", color="0.5", capsize=2,
+                    label="each pour (+/- its standard error)")
         ax.plot(means.index, means[name], "-s", color="C0", label="mean")
         if name in PAPER_R10:
             ax.plot([10.0], [PAPER_R10[name]], "*", ms=14, color="C3", label="paper, R = 10 d")
         ax.set_xlabel("R (d)")
+        ax.set_xlim(2.5, 10.5)
         ax.set_title(name.replace("_", " "), fontsize=10)
     axes[0, 0].legend(fontsize=8, loc="best")
     fig.suptitle("Original packing, middle of the pile (0.25-0.75 of its height): against the radius")
@@ -110,7 +131,9 @@ def main(argv=None) -> None:
     packings.to_csv(args.out / "radius.csv", index=False, float_format="%.6g")
     moves.to_csv(args.out / "claim8.csv", index=False, float_format="%.6g")
     if not packings.empty:
-        trend(packings).to_csv(args.out / "radius_trend.csv", index=False, float_format="%.6g")
+        table = trend(packings)
+        table.to_csv(args.out / "radius_trend.csv", index=False, float_format="%.6g")
+        (args.out / "radius_trend.md").write_text(markdown(table))
         plot(packings, args.out / "radius_trend.png")
     print(f"{len(packings)} packing(s), {len(moves)} upward move(s) -> {args.out}")
 
