@@ -15,7 +15,7 @@
 # Packings only (no move_wall), two pours (seeds 58712, 11) at R <= 5 d, one at 7 d. Run and analyse:
 #   granwall run campaigns/radius.yaml -j 2
 #   granwall analyze runs/radius -o results/radius
-#   python -m granwall.study.radius runs/radius runs/paper-r10 -o results/radius
+#   python -m granwall.study.radius runs/radius runs/paper-r10 --moves runs/paper-r10 runs/claim8-r5 -o results/radius
 name: radius
 description: >
   The original packing at R = 3, 4, 5 and 7 d, poured as the paper's at R = 10 d scaled by R (pile height

@@ -1,6 +1,7 @@
 """The radius trend of the original packing and the lead on claim 8 (issue 17), from run folders.
 
-    python -m granwall.study.radius runs/radius runs/paper-r10 runs/claim8-r5 -o results/radius
+    python -m granwall.study.radius runs/radius runs/paper-r10 --moves runs/paper-r10 runs/claim8-r5 \\
+        -o results/radius --update REPRODUCTION.md
 
 writes ``radius.csv`` (one row per original packing: the end of its settle), ``claim8.csv`` (one row
 per upward move at the end of its movement: the measured saturation stress over rho g R beside
@@ -40,7 +41,8 @@ def state_row(run, label: str, model: str) -> dict:
     stage = run.stage(label) or {}
     row = {"run": run.name, "state": label, "radius": setup.radius, "grains": setup.n_mobile,
            "seed": run.params.get("seed"), "wall_velocity": run.wall_velocity,
-           "quiescent": stage.get("quiescent"), "ke_pp": stage.get("ke_pp")}
+           "travel": 0.0 if run.move_time is None else run.wall_displacement(run.move_time),
+           "quiescent": stage.get("quiescent"), "verdict": stage.get("verdict"), "ke_pp": stage.get("ke_pp")}
     row |= mob.profile_summary(profile, setup, z0, model)
     row |= mob.wall_summary(contacts, profile, setup, z0, obs.ZetaRegions().middle)
     return row
@@ -75,7 +77,9 @@ def trend(packings: pd.DataFrame) -> pd.DataFrame:
     """The packings grouped by radius: n pours, and mean and standard deviation of each quantity."""
     grouped = packings.groupby("radius")[TREND]
     out = grouped.mean().add_suffix("_mean").join(grouped.std().add_suffix("_std"))
-    return out.assign(pours=packings.groupby("radius").size()).reset_index()
+    settled = packings["verdict"].isin(["quiescent", "rattlers"])
+    return out.assign(pours=packings.groupby("radius").size(),
+                      unsettled=(~settled).groupby(packings["radius"]).sum()).reset_index()
 
 
 def _cell(mean: float, std: float, digits: int = 3) -> str:
@@ -91,9 +95,39 @@ def markdown(table: pd.DataFrame) -> str:
     rows = [head, "|" + "---|" * (len(TREND) + 2)]
     for _, r in table.iterrows():
         cells = [_cell(r[f"{n}_mean"], r[f"{n}_std"]) for n in TREND]
-        rows.append(f"| {r['radius']:g} | {int(r['pours'])} | " + " | ".join(cells) + " |")
+        pours = f"{int(r['pours'])}" + (f" ({int(r['unsettled'])} not settled)" if r["unsettled"] else "")
+        rows.append(f"| {r['radius']:g} | {pours} | " + " | ".join(cells) + " |")
     paper = " | ".join(f"{PAPER_R10[n]:g}" if n in PAPER_R10 else "" for n in TREND)
     return "\n".join(rows + [f"| 10 (paper) | | {paper} |"]) + "\n"
+
+
+#: The paper's minimum saturation stress over rho g R at R = 10 d (REPRODUCTION.md section 1, derived).
+PAPER_MIN_SCALED = (0.92, 0.96)
+
+
+def claim8_markdown(moves: pd.DataFrame) -> str:
+    """The claim-8 table: per upward move, the measured band stress beside Janssen's with mu_w M."""
+    paper = sum(PAPER_MIN_SCALED) / 2.0
+    rows = ["| R (d) | v_s (d/tau) | travel (d) | wall zeta mean | M | K at the wall | sigma / (rho g R) measured "
+            "| Janssen 1 / (2 K mu_w M) | Janssen at M = 1 | M the paper's 0.92-0.96 needs at this K |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in moves.sort_values(["radius", "wall_velocity"]).iterrows():
+        needed = 1.0 / (2.0 * r["K_wall"] * 0.5 * paper)
+        rows.append(f"| {r['radius']:g} | {r['wall_velocity']:g} | {r.get('travel', math.nan):.2g} "
+                    f"| {r['wall_zeta_mean']:.3f} | {r['mobilisation']:.3f} +/- {r['mobilisation_err']:.3f} "
+                    f"| {r['K_wall']:.3f} +/- {r['K_wall_err']:.3f} | {r['sigma_band_scaled']:.3f} "
+                    f"| {r['janssen_pred_scaled']:.3f} | {r['janssen_full_mobilisation']:.3f} | {needed:.2f} |")
+    return "\n".join(rows) + "\n"
+
+
+def update_markdown(path: Path, name: str, table: str) -> None:
+    """Rewrite the block between ``<!-- name:begin -->`` and ``<!-- name:end -->`` of ``path``."""
+    text = path.read_text()
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    if begin not in text or end not in text:
+        raise SystemExit(f"{path}: no {begin} ... {end} block to update")
+    head, rest = text.split(begin, 1)
+    path.write_text(head + begin + "\n" + table + end + rest.split(end, 1)[1])
 
 
 def plot(packings: pd.DataFrame, path: Path) -> None:
@@ -123,11 +157,16 @@ def plot(packings: pd.DataFrame, path: Path) -> None:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("outdirs", nargs="+", type=Path)
+    parser.add_argument("outdirs", nargs="+", type=Path, help="outdirs whose original packings make the trend")
+    parser.add_argument("--moves", nargs="*", type=Path, default=None,
+                        help="outdirs whose upward moves make the claim-8 table (default: the trend's outdirs)")
     parser.add_argument("-o", "--out", type=Path, required=True)
+    parser.add_argument("--update", type=Path, help="rewrite the radius and claim8 blocks of this Markdown file")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     packings, moves = collect(args.outdirs)
+    if args.moves is not None:
+        moves = collect(args.moves)[1]
     packings.to_csv(args.out / "radius.csv", index=False, float_format="%.6g")
     moves.to_csv(args.out / "claim8.csv", index=False, float_format="%.6g")
     if not packings.empty:
@@ -135,6 +174,9 @@ def main(argv=None) -> None:
         table.to_csv(args.out / "radius_trend.csv", index=False, float_format="%.6g")
         (args.out / "radius_trend.md").write_text(markdown(table))
         plot(packings, args.out / "radius_trend.png")
+    if args.update:
+        update_markdown(args.update, "radius", (args.out / "radius_trend.md").read_text())
+        update_markdown(args.update, "claim8", claim8_markdown(moves))
     print(f"{len(packings)} packing(s), {len(moves)} upward move(s) -> {args.out}")
 
 
