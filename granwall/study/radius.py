@@ -48,17 +48,21 @@ def state_row(run, label: str, model: str) -> dict:
     return row
 
 
+def moved(run) -> bool:
+    """Whether the run's wall movement has ended and its end state is on disk (the relax may still run)."""
+    stage = run.stage("move_wall") or {}
+    return stage.get("end_step") is not None and run.file("move_wall", "atoms.dump").exists()
+
+
 def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(original packings at the end of settle, upward moves at the end of move_wall)."""
     packings, moves = [], []
     for outdir in outdirs:
         for run in discover_runs(Path(outdir)):
-            if run.status != "done":
-                continue
-            if run.kind == "packing":
+            if run.kind == "packing" and run.status == "done":
                 packings.append(state_row(run, "settle", "vanel_clement"))
-            elif (run.wall_velocity or 0) > 0:
-                moves.append(state_row(run, "move_wall", "janssen"))
+            elif (run.wall_velocity or 0) > 0 and moved(run):
+                moves.append(state_row(run, "move_wall", "janssen") | {"run_status": run.status})
     return pd.DataFrame(packings), claim8(pd.DataFrame(moves))
 
 
