@@ -39,6 +39,11 @@ def _outdir(campaign, output: str | None, create: bool = True) -> Path:
 def check_outdir(path: Path, create: bool = True) -> Path:
     """``path`` as a folder granwall can write in (made if ``create``); else one line and exit 2."""
     path = Path(path)
+    real = path.resolve()  # through any symlink
+    run = next((p for p in [real, *real.parents] if (p / "manifest.json").is_file()), None)
+    if run is not None:
+        _fail(f"{path}: cannot be the output folder: {'it is' if run == real else 'it lies inside'} the run "
+              f"folder {run} (it holds manifest.json); choose another -o")
     try:
         existing = next((p for p in [path, *path.parents] if p.exists()), Path.cwd())
         if not existing.is_dir():
@@ -54,6 +59,20 @@ def check_outdir(path: Path, create: bool = True) -> Path:
     return path
 
 
+def resolve_lmp(lmp: str | None) -> str | None:
+    """``--lmp`` as an absolute path (found on PATH, or relative to here): runs and the pre-run
+    check start it from other folders. One line and exit 2 when it is missing or not executable."""
+    import shutil
+
+    if lmp is None:
+        return None
+    found = shutil.which(lmp) if os.sep not in lmp else (lmp if os.access(lmp, os.X_OK) and Path(lmp).is_file() else None)
+    if not found:
+        what = "is not an executable file" if Path(lmp).exists() else "does not exist (nor is it on PATH)"
+        _fail(f"--lmp {lmp}: {what}")
+    return str(Path(found).resolve())
+
+
 def _existing_folder(path: str) -> Path:
     """``path``, a folder that exists; else one line and exit 2."""
     folder = Path(path)
@@ -62,7 +81,44 @@ def _existing_folder(path: str) -> Path:
     return folder
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Commands(click.Group):
+    """granwall's commands: a file-system error (disk full, read-only or vanished folder, a name
+    too long) is one line, never a traceback; SIGTERM stops like Ctrl-C (runs stay resumable)."""
+
+    def invoke(self, ctx):
+        import errno
+        import signal
+
+        signal.signal(signal.SIGTERM, _terminated)
+        try:
+            return super().invoke(ctx)
+        except OSError as exc:
+            if exc.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.ENOENT, errno.EACCES,
+                                 errno.ENAMETOOLONG, errno.EIO, errno.ENOTDIR, errno.EPERM):
+                raise
+            where = f"{exc.filename}: " if exc.filename else ""
+            _fail(f"{where}{exc.strerror or exc}" + (": free some space, then run again (--resume keeps the work)"
+                                                     if exc.errno in (errno.ENOSPC, errno.EDQUOT) else ""), 1)
+
+
+def _terminated(signum, frame):
+    """SIGTERM: stop the LAMMPS children with it, then unwind as Ctrl-C does."""
+    from granwall.execute import runner
+
+    runner.stop_all(signum)
+    raise KeyboardInterrupt
+
+
+def _interrupted(stopped: dict[str, str] | None = None):
+    """Say which runs were stopped and how to continue; exit 130."""
+    for name, reason in (stopped or {}).items():
+        console.print(f"[bold yellow]interrupted[/] {name}: {escape(reason)}", highlight=False, soft_wrap=True)
+    console.print("interrupted: continue with --resume (each run goes on from its last checkpoint)",
+                  highlight=False)
+    sys.exit(130)
+
+
+@click.group(cls=_Commands, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="granwall")
 def main():
     """granwall: granular packings with moving side walls in LAMMPS.
@@ -163,13 +219,17 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume, stale, force_outdir, 
         with live_progress(console, expected_steps(camp)) as bar:
             outcome = run_campaign(camp, outdir, jobs=jobs, mpi=mpi, omp=omp, on_progress=bar.update,
                                    resume=resume, stale=stale, force_outdir=force_outdir,
-                                   launcher=launcher, lmp=lmp_exe)
+                                   launcher=launcher, lmp=resolve_lmp(lmp_exe))
     except (CampaignError, RunFolderError) as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _interrupted()
     console.print(f"{outdir}: {len(outcome.done)} done, {len(outcome.skipped)} already done, "
                   f"{len(outcome.failed)} failed", highlight=False)
     for name, reason in outcome.failed.items():
-        console.print(f"[bold red]failed[/] {name}: {reason}", highlight=False)
+        console.print(f"[bold red]failed[/] {escape(name)}: {escape(reason)}", highlight=False, soft_wrap=True)
+    if outcome.interrupted:
+        _interrupted(outcome.interrupted)
     sys.exit(1 if outcome.failed else 0)
 
 
@@ -186,7 +246,9 @@ def exec_(folder, mpi, omp, launcher, lmp_exe, resume):
     from granwall.runfolder import RunFolder
 
     try:
-        manifest = start(RunFolder(folder), mpi, omp, None, resume, launcher=launcher, lmp=lmp_exe)
+        manifest = start(RunFolder(folder), mpi, omp, None, resume, launcher=launcher, lmp=resolve_lmp(lmp_exe))
+    except KeyboardInterrupt:
+        _interrupted()
     except RunError as exc:
         _fail(exc, 1)
     except RunFolderError as exc:

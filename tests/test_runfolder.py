@@ -21,7 +21,8 @@ from granwall.execute.status import status_table
 from granwall.execute.resume import latest_checkpoint, trim_series
 from granwall.model.campaign import CampaignError
 from granwall.runfolder import DamagedFile, Outdir, RunFolder, RunFolderError
-from scenes import small_campaign
+from granwall.runfolder.integrity import record
+from scenes import small_campaign, write_manifest
 
 MOVE = {"wall_velocity": 0.1, "distance": 0.3}
 
@@ -96,6 +97,9 @@ def test_an_outdir_belongs_to_one_campaign(tmp_path):
     with pytest.raises(RunFolderError, match="belongs to campaign 'first'.*--force-outdir"):
         pipeline.prepare_all(small_campaign(name="second", count=150), tmp_path)
     pipeline.prepare_all(small_campaign(name="second", count=150), tmp_path, force_outdir=True)
+    # as the message says: the second campaign's runs are added, the first's stay (status, analyze)
+    assert Outdir(tmp_path).members() == {f.name for f in Outdir(tmp_path).folders()} and \
+        len(Outdir(tmp_path).members()) == 2
 
 
 def test_an_edited_campaign_lists_only_its_own_runs(tmp_path):
@@ -145,9 +149,16 @@ def test_corrupted_checkpoints_are_skipped_not_hung(tmp_path):
     folder = RunFolder(tmp_path)
     (tmp_path / "checkpoint.a.restart").write_bytes(b"LammpS RestartT" + bytes(range(256)) * 40)
     (tmp_path / "checkpoint.b.restart").write_bytes(b"")
+    write_manifest(tmp_path, kind="motion")
+    found = latest_checkpoint(folder)  # never recorded: not even read
+    assert found.path is None and len(found.notes) == 2
+    assert all("skipped: not recorded when it was written" in n for n in found.notes), found.notes
+    key = folder.manifest().identity.key  # recorded as this run's (as if LAMMPS wrote them): LAMMPS reads them
+    folder.update(checkpoints={n: record(tmp_path / n) | {"step": 100, "identity": key}
+                               for n in ("checkpoint.a.restart", "checkpoint.b.restart")})
     found = latest_checkpoint(folder)
     assert found.path is None and len(found.notes) == 2
-    assert all("skipped" in n for n in found.notes)
+    assert all("skipped" in n and "not recorded" not in n for n in found.notes), found.notes
 
 
 def test_a_changed_output_is_named_and_never_read(tmp_path):

@@ -63,6 +63,11 @@ def parse_snapshot(data: bytes) -> pd.DataFrame:
                             dtype=np.float64, engine="c")
     if len(frame) != expected or frame.isna().to_numpy().any():
         raise ValueError(f"{len(frame.dropna())} complete rows of {expected}")
+    finite = np.isfinite(frame.to_numpy())
+    if not finite.all():
+        row, col = np.argwhere(~finite)[0]
+        raise ValueError(f"{(~finite).any(axis=1).sum()} row(s) hold inf (first: row {row + 1}, column "
+                         f"{columns[col]} = {frame.iat[row, col]})")
     return frame
 
 

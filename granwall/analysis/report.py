@@ -16,6 +16,7 @@ import math
 import multiprocessing as mp
 import os
 import shutil
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -43,6 +44,7 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
     if not force and _up_to_date(out, stamp):
         return out
     out.mkdir(parents=True, exist_ok=True)
+    clean_staging(out)
     staging = out / f".staging-{os.getpid()}"
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()
@@ -84,12 +86,38 @@ def fingerprint(runs) -> str:
     return h.hexdigest()
 
 
-def _up_to_date(out: Path, stamp: str) -> bool:
+def clean_staging(out: Path) -> None:
+    """Remove the staging folders of analyses that were killed (their process is gone)."""
+    from granwall.runfolder.integrity import alive  # noqa: PLC0415
+
+    for old in out.glob(".staging-*"):
+        pid = old.name.removeprefix(".staging-")
+        if old.is_dir() and not (pid.isdigit() and alive(int(pid))):
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def read_index(out: Path, note: bool = True) -> dict:
+    """The analysis' index.json ({} when there is none); a damaged one reads as {} with a note
+    on stderr (the analysis is made again and the index rewritten)."""
     index = out / "index.json"
-    if not index.exists():
-        return False
-    data = json.loads(index.read_text())
-    return data.get("fingerprint") == stamp and all((out / n).exists() for n in data.get("files", []))
+    try:
+        data = json.loads(index.read_text())
+    except FileNotFoundError:
+        return {}
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        data = f"not readable JSON ({exc})"
+    if isinstance(data, dict) and isinstance(data.get("files", []), list):
+        return data
+    why = data if isinstance(data, str) else f"holds a {type(data).__name__}, not the index"
+    if note:
+        print(f"note: {index} is damaged ({why}): analysing again and rewriting it", file=sys.stderr)
+    return {}
+
+
+def _up_to_date(out: Path, stamp: str) -> bool:
+    data = read_index(out)
+    return bool(data) and data.get("fingerprint") == stamp and all((out / str(n)).exists()
+                                                                  for n in data.get("files", []))
 
 
 def _safe(name: str) -> str:
@@ -309,7 +337,7 @@ def publish(staging: Path, out: Path, files: list[Path], stamp: str) -> None:
     then write the new index (last, so an interrupted publish is redone next time)."""
     names = sorted({p.name for p in files})
     index = out / "index.json"
-    old = set(json.loads(index.read_text()).get("files", [])) if index.exists() else set()
+    old = {str(n) for n in read_index(out, note=False).get("files", [])}
     for name in names:
         os.replace(staging / name, out / name)
     for name in old - set(names):

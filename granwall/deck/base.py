@@ -84,13 +84,26 @@ def lattice_layer(reach: float, z: float, shift: float, rng: np.random.Generator
 
 
 def _accept(candidates: np.ndarray, placed: list, diameter: float) -> list:
-    """Candidates at least MIN_GAP d from every grain placed so far (and from each other)."""
+    """Candidates at least MIN_GAP d from every grain placed so far (and from each other).
+    Each candidate is measured against the grains in its and the neighbouring cells of a
+    MIN_GAP-wide grid only (the distances are the ones a full search computes)."""
+    gap = MIN_GAP * diameter
+    cells: dict = {}
+
+    def add(p) -> None:
+        cells.setdefault(tuple(np.floor(p / gap).astype(int)), []).append(p)
+
+    for p in placed:
+        add(p)
     out = []
     for p in candidates:
-        pool = placed + out
-        if pool and np.min(np.linalg.norm(np.asarray(pool) - p, axis=1)) < MIN_GAP * diameter:
+        i, j, k = np.floor(p / gap).astype(int)
+        near = [q for a in (i - 1, i, i + 1) for b in (j - 1, j, j + 1) for c in (k - 1, k, k + 1)
+                for q in cells.get((a, b, c), ())]
+        if near and np.min(np.linalg.norm(np.asarray(near) - p, axis=1)) < gap:
             continue
         out.append(p)
+        add(p)
     return out
 
 
@@ -111,8 +124,19 @@ def hole_sizes(layer: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 def largest_hole(layer: np.ndarray, reach: float, diameter: float = 1.0) -> float:
     """Largest horizontal distance (d) from a point with r <= ``reach`` to the nearest grain
-    centre of ``layer``: a sphere of diameter d passes the layer where this is >= d."""
-    return float(hole_sizes(layer, _grid(reach, diameter)).max())
+    centre of ``layer``: a sphere of diameter d passes the layer where this is >= d. The grid
+    is measured a block of rows at a time (memory bounded at any radius)."""
+    from scipy.spatial import cKDTree  # noqa: PLC0415
+
+    tree = cKDTree(np.asarray(layer)[:, :2])
+    g = np.arange(-reach, reach + HOLE_GRID, HOLE_GRID * diameter)
+    widest = 0.0
+    for rows in np.array_split(g, max(1, len(g) // 200)):
+        gx, gy = np.meshgrid(rows, g, indexing="ij")
+        inside = np.hypot(gx, gy) <= reach
+        if inside.any():
+            widest = max(widest, float(tree.query(np.column_stack([gx[inside], gy[inside]]))[0].max()))
+    return widest
 
 
 def fill_holes(layer: list, reach: float, z: float, diameter: float = 1.0) -> list:
@@ -120,15 +144,22 @@ def fill_holes(layer: list, reach: float, z: float, diameter: float = 1.0) -> li
     left. The lattice is closed by construction (its widest hole is (a + 2 jitter)/sqrt 2 =
     0.91 d), so only the band within RIM_BAND d of the rim is searched. A filler may come
     closer than MIN_GAP to other frozen grains: base-base pairs are excluded from the neighbour
-    list (contact.j2), so they exert no force and the overlap guard never sees them."""
+    list (contact.j2), so they exert no force and the overlap guard never sees them.
+
+    The hole sizes are measured once (a KD-tree) and then lowered by each filler's distance
+    alone, so the cost is near linear in the band's grid points and grains."""
     points = _grid(reach, diameter)
     points = points[np.hypot(points[:, 0], points[:, 1]) >= reach - RIM_BAND * diameter]
+    if not len(points):
+        return layer
+    size = hole_sizes(layer, points)
     for _ in range(len(points)):
-        size = hole_sizes(layer, points)
         k = int(np.argmax(size))
         if size[k] <= HOLE_LIMIT * diameter:
             break
-        layer = layer + [np.array([points[k, 0], points[k, 1], z])]
+        x, y = points[k, 0], points[k, 1]
+        layer = layer + [np.array([x, y, z])]
+        np.minimum(size, np.sqrt((points[:, 0] - x) ** 2 + (points[:, 1] - y) ** 2), out=size)
     return layer
 
 

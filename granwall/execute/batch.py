@@ -54,7 +54,10 @@ def plan_jobs(campaign: Campaign, outdir: Path, resources: sched.Resources, laun
             folders.append(("motion", outdir / run.folder))
         packing_job = None
         for kind, folder in folders:
-            name = sched.sanitize_name(f"{campaign.name}.{folder.name}")
+            name = sched.unique_name(f"{campaign.name}.{folder.name}")
+            if name in jobs and jobs[name].workdir != folder:  # never merge two runs into one job
+                raise ValueError(f"job name {name} would stand for both {jobs[name].workdir.name} and "
+                                 f"{folder.name}: rename the campaign")
             if RunFolder(folder).state() == "done":
                 continue
             after = (packing_job,) if kind == "motion" and packing_job else ()
@@ -99,7 +102,22 @@ def submit_campaign(campaign: Campaign, outdir: Path, scheduler: str, dry_run: b
                                                   "script": s.script_path.name, "after": list(job.after)})
             if console:
                 console.print(f"submitted {s.name}: job {s.job_id}", highlight=False)
+    if scheduler == "local":
+        _check_local(jobs, submitted)
     return submitted
+
+
+def _check_local(jobs: list[sched.Job], submitted: list[sched.Submitted]) -> None:
+    """RuntimeError naming every run the local runner did not finish (and why)."""
+    unfinished = []
+    for job, s in zip(jobs, submitted):
+        state = RunFolder(job.workdir).state()
+        if state != "done":
+            waited = " after a job it depends on failed" if job.after and state == "pending" else ""
+            unfinished.append(f"{job.workdir.name} ({state}{waited})")
+    if unfinished:
+        raise RuntimeError(f"{len(unfinished)} of {len(jobs)} run(s) not finished by the local runner: "
+                           + "; ".join(unfinished) + f" (outputs in {jobs[0].workdir.parent})")
 
 
 def _nothing_left(console, outdir: Path) -> None:

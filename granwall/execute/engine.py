@@ -54,15 +54,19 @@ def new_instance(log: str | os.PathLike = "none", screen: bool = False, extra: l
 def info() -> dict:
     """Version and capabilities of the installed LAMMPS (recorded in every manifest). Asking a
     LAMMPS instance takes ~0.15 s, so the answer is kept in ``$XDG_CACHE_HOME/granwall`` (else
-    ~/.cache/granwall) under the shared library's path, size and modification time: a rebuilt
-    or replaced LAMMPS is asked again."""
-    key, path = _library_key(), _cache_dir() / "lammps-info.json"
+    ~/.cache/granwall) under granwall's version and the shared library's path, size and
+    modification time: a rebuilt or replaced LAMMPS, or another granwall, asks again."""
+    from granwall import __version__  # noqa: PLC0415
+
+    lib, path = _library_key(), _cache_dir() / "lammps-info.json"
+    key = f"granwall {__version__}:{lib}"
     try:
         cached = json.loads(path.read_text())
-        if cached.get("key") == key and key:
-            return cached["info"]
-    except (OSError, ValueError, KeyError, AttributeError):
-        pass
+        info = cached.get("info") if isinstance(cached, dict) and cached.get("key") == key and lib else None
+        if isinstance(info, dict) and INFO_KEYS <= set(info):
+            return info
+    except (OSError, ValueError):
+        pass  # unreadable or another granwall's entry: asked again and rewritten
     found = _ask_lammps()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -72,6 +76,10 @@ def info() -> dict:
     except OSError:
         pass  # no writable cache: ask again next time
     return found
+
+
+#: What info() answers (a cached entry lacking one is asked again).
+INFO_KEYS = {"version", "python_module", "packages", "mpi", "has_zcylinder", "has_pair_gran", "has_wall_region"}
 
 
 def _ask_lammps() -> dict:

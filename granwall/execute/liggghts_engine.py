@@ -124,6 +124,26 @@ _SKIPRUN_ARTEFACTS = ("Compute used in variable between runs is not current",
                       "compute cannot be invoked before initialization by a run")
 
 
+def _probe(exe: str, scratch, env: dict | None) -> list[str]:
+    """The log lines of ``exe -skiprun -in probe.in`` in ``scratch``; ValueError when ``exe``
+    cannot be started or is not LAMMPS (it writes no LAMMPS log)."""
+    from pathlib import Path
+
+    try:
+        proc = subprocess.run([exe, "-skiprun", "-in", "probe.in", "-log", "probe.log", "-screen", "none"],
+                              cwd=scratch, env=env, capture_output=True, timeout=300, stdin=subprocess.DEVNULL,
+                              check=False, text=True, errors="replace")
+    except (OSError, subprocess.SubprocessError) as exc:
+        raise ValueError(f"{exe} cannot be started ({exc})") from None
+    log = Path(scratch) / "probe.log"
+    lines = log.read_text(errors="replace").splitlines() if log.exists() else []
+    if not any(line.startswith(("LAMMPS (", "LIGGGHTS (")) for line in lines[:5]):
+        said = " ".join((proc.stdout + proc.stderr).split())[:80]
+        raise ValueError(f"{exe} is not LAMMPS: it wrote no LAMMPS log (exit code {proc.returncode}"
+                         + (f", it printed: {said}" if said else "") + ")")
+    return lines
+
+
 def refused_commands(exe: str, deck: str | os.PathLike, env: dict | None = None,
                      max_tries: int = 25) -> list[tuple[str, str]]:
     """(command, error line) for every command of the deck file ``deck`` that the executable
@@ -145,10 +165,7 @@ def refused_commands(exe: str, deck: str | os.PathLike, env: dict | None = None,
         scratch.mkdir()
         for _ in range(max_tries):
             (Path(scratch) / "probe.in").write_text("\n".join(lines) + "\n")
-            subprocess.run([exe, "-skiprun", "-in", "probe.in", "-log", "probe.log", "-screen", "none"], cwd=scratch,
-                           env=env, capture_output=True, timeout=300, stdin=subprocess.DEVNULL,
-                           check=False)
-            log = (Path(scratch) / "probe.log").read_text(errors="replace").splitlines()
+            log = _probe(exe, scratch, env)
             error = next((i for i, line in enumerate(log) if line.startswith("ERROR")), None)
             if error is None:
                 break

@@ -17,10 +17,12 @@ from typing import Callable, Literal
 from granwall.deck import render
 from granwall.execute import engine
 from granwall.execute.resume import resume_point, trim_series
-from granwall.execute.runner import RunError, execute
-from granwall.model.campaign import Campaign, CampaignError, StatePoint, identity_params
+from granwall.execute import runner
+from granwall.execute.runner import RunError, RunInterrupted, execute
+from granwall.model.campaign import Campaign, CampaignError, StatePoint, digest, identity_params
 from granwall.model.budget import profile_estimate
 from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
+from granwall.runfolder.identity import from_parts
 from granwall import __version__
 
 #: What to do with a finished run whose identity changed: refuse (default), rerun it, keep it.
@@ -32,6 +34,7 @@ class Outcome:
     done: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     failed: dict[str, str] = field(default_factory=dict)
+    interrupted: dict[str, str] = field(default_factory=dict)
 
 
 def check_engine(campaign: Campaign) -> None:
@@ -63,16 +66,37 @@ def render_run(run: StatePoint, kind: str, packing: Identity | None = None,
     it out): an existing packing under ``outdir`` keeps the cadence it was made with."""
     folder = run.packing_folder if kind == "packing" else run.folder
     key = run.packing_hash if kind == "packing" else run.hash
-    scene = run.packing_scene if kind == "packing" else run.scene
-    if kind == "packing" and outdir is not None and (outdir / folder / "params.json").exists():
-        made = (RunFolder(outdir / folder).raw_params().get("observe") or {}).get("checkpoint_every")
-        if made is not None:
-            scene = scene.model_copy(update={"observe": scene.observe.model_copy(update={"checkpoint_every": made})})
+    scene = run_scene(run, kind, outdir)
     restart = None if kind == "packing" else f"../{run.packing_folder}/{render.FINAL_RESTART}"
     deck = render.render_deck(scene, kind, {"name": folder, "hash": key}, restart=restart)
     ident = identity(identity_params(scene), deck.text, __version__, engine_version(scene),
                      packing.key if packing else None)
     return deck, ident
+
+
+def run_scene(run: StatePoint, kind: str, outdir: Path | None = None):
+    """The scene of ``run``'s packing or motion; an existing packing under ``outdir`` keeps the
+    checkpoint cadence it was made with."""
+    folder = run.packing_folder if kind == "packing" else run.folder
+    scene = run.packing_scene if kind == "packing" else run.scene
+    if kind == "packing" and outdir is not None and (outdir / folder / "params.json").exists():
+        made = (RunFolder(outdir / folder).raw_params().get("observe") or {}).get("checkpoint_every")
+        if made is not None:
+            scene = scene.model_copy(update={"observe": scene.observe.model_copy(update={"checkpoint_every": made})})
+    return scene
+
+
+def unrendered_identity(run: StatePoint, kind: str, outdir: Path, packing: Identity | None = None) -> Identity | None:
+    """``run``'s identity today without rendering its deck (what ``status`` shows): today's
+    parameters and versions with the deck as its manifest recorded it (None: no manifest)."""
+    folder = RunFolder(outdir / (run.packing_folder if kind == "packing" else run.folder))
+    try:
+        recorded = folder.manifest().identity
+    except RunFolderError:
+        return None
+    scene = run_scene(run, kind, outdir)
+    return from_parts(digest(identity_params(scene)), recorded.deck, __version__, engine_version(scene),
+                      packing.key if packing else None)
 
 
 def prepare(outdir: Path, run: StatePoint, kind: str, stale: StalePolicy = "refuse",
@@ -88,12 +112,13 @@ def prepare(outdir: Path, run: StatePoint, kind: str, stale: StalePolicy = "refu
     if m.state_point != point:
         raise CampaignError(f"{folder.path} holds another run (state point {m.state_point}, expected {point})")
     changed = RunFolder.stale_parts(m, ident)
+    edited = folder.state().startswith("damaged")  # params.json or the deck changed since written
+    if m.status == "pending" and (changed or edited):
+        return _create(folder, run, kind, deck, ident), ident, "pending"  # nothing computed yet: write anew
+    if edited and stale == "rerun":
+        changed = changed or ["inputs"]
     if not changed:
         return folder, ident, m.status
-    if m.status == "pending":  # nothing computed yet: take today's deck
-        folder.file(deck.filename).write_text(deck.text)
-        folder.update(identity=ident.model_dump())
-        return folder, ident, "pending"
     if stale == "keep":
         folder.update(accepted_identity=ident.key)
         return folder, ident, m.status
@@ -170,6 +195,7 @@ def start(folder: RunFolder, mpi: int, omp: int, on_progress, resume: bool, **la
         m = folder.manifest()
         if m.status == "done":
             return m
+        folder.check_inputs(m)  # an edited params.json or deck is never run or resumed from
         point, notes = resume_point(folder, m.timestep) if resume and m.status != "pending" else (None, [])
         if point is None:
             if m.status != "pending":
@@ -190,6 +216,7 @@ def run_campaign(campaign: Campaign, outdir: Path, jobs: int = 1, mpi: int = 1, 
     """Run every unfinished run of ``campaign`` under ``outdir``; ``launch``: ``launcher`` and
     ``lmp`` (an MPI launcher and a LAMMPS executable) for runner.execute."""
     outcome = Outcome()
+    runner.STOP.clear()
     with Outdir(outdir).lock():
         pairs = prepare_all(campaign, outdir, stale, force_outdir)
         with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
@@ -200,8 +227,13 @@ def run_campaign(campaign: Campaign, outdir: Path, jobs: int = 1, mpi: int = 1, 
                                                          launch)
             motions = [pool.submit(_after, packings[p.path], m, mpi, omp, on_progress, outcome, resume, launch)
                        for p, m in pairs if m is not None]
-            for future in [*packings.values(), *motions]:
-                future.result()
+            try:
+                for future in [*packings.values(), *motions]:
+                    future.result()
+            except KeyboardInterrupt:  # Ctrl-C, or SIGTERM (the command line raises it): stop LAMMPS now
+                runner.stop_all()
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise
     return outcome
 
 
@@ -212,20 +244,37 @@ def _one(folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome, r
         outcome.skipped.append(folder.name)
         return True
     if state.startswith("damaged"):
-        outcome.failed[folder.name] = state
+        outcome.failed[folder.name] = state + ("; restore it, or rerun with --stale rerun (the outputs move to "
+                                               "previous-*/)" if "changed since the run" in state else "")
         return False
     try:
         start(folder, mpi, omp, (lambda s: on_progress(folder.name, s)) if on_progress else None, resume, **launch)
+    except RunInterrupted as exc:
+        outcome.interrupted[folder.name] = str(exc)
+        return False
     except (RunError, RunFolderError) as exc:
         outcome.failed[folder.name] = str(exc)
+        return False
+    except OSError as exc:  # disk full, read-only or vanished outdir: this run stops, named
+        outcome.failed[folder.name] = f"run {folder.name}: {os_reason(exc)}"
         return False
     outcome.done.append(folder.name)
     return True
 
 
+def os_reason(exc: OSError) -> str:
+    """One line for a file-system error: 'cannot write .../manifest.json: No space left on device'."""
+    where = f" {exc.filename}" if exc.filename else ""
+    return f"cannot write{where}: {exc.strerror or exc}" + (
+        " (free some space, then run again with --resume)" if exc.errno in (28, 122) else "")
+
+
 def _after(packing: Future, folder: RunFolder, mpi: int, omp: int, on_progress, outcome: Outcome,
            resume: bool, launch: dict) -> bool:
     if not packing.result():
+        if folder.name not in outcome.interrupted and runner.STOP.is_set():
+            outcome.interrupted[folder.name] = "not started: granwall was asked to stop"
+            return False
         outcome.failed[folder.name] = "not run: its packing run failed"
         return False
     return _one(folder, mpi, omp, on_progress, outcome, resume, launch)

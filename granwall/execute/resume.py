@@ -1,7 +1,8 @@
 """Resuming an interrupted run from its last restart checkpoint.
 
-Decks write ``checkpoint.a.restart`` and ``checkpoint.b.restart`` alternately. After a crash
-the newer readable one tells the step; the interrupted logs tell which stage that step was
+Decks write ``checkpoint.a.restart`` and ``checkpoint.b.restart`` alternately; granwall records
+each one's digest, step and run identity once written (granwall.execute.checkpoints). After a
+crash the newest one that still matches its record tells the step; the interrupted logs tell which stage that step was
 in, where the stage began, and whether it had ended. The resume deck reads the checkpoint,
 runs the rest of that stage up to the same absolute end step, and then the later stages.
 A checkpoint is read in a child process under a timeout first: a torn or corrupted file
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from granwall.execute import engine
+from granwall.execute.checkpoints import verified
 from granwall.execute.monitor import LogState, StageRecord, parse_log
 from granwall.runfolder import RunFolder
 
@@ -52,13 +54,14 @@ class Checkpoint:
 
 
 def latest_checkpoint(folder: RunFolder) -> Checkpoint:
-    """The newest readable checkpoint and its step; notes name every one that was skipped."""
-    notes = []
-    for path in folder.checkpoints():
+    """The newest checkpoint that matches its record (checkpoints.verified) and LAMMPS can read,
+    and its step; notes name every one that was skipped, and why."""
+    good, notes = verified(folder, folder.manifest())
+    for path, recorded in good:
         step, why = restart_step(path)
-        if step is not None:
+        if step == recorded:
             return Checkpoint(path, step, notes)
-        notes.append(f"checkpoint {path.name} skipped: {why}")
+        notes.append(f"checkpoint {path.name} skipped: " + (why or f"holds step {step}, recorded {recorded}"))
     return Checkpoint(None, None, notes)
 
 

@@ -14,6 +14,7 @@ import platform
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from datetime import datetime, timezone
@@ -21,8 +22,10 @@ from typing import Callable
 
 from granwall import __version__
 from granwall.execute import engine
+from granwall.execute.checkpoints import CheckpointWatcher
 from granwall.execute.monitor import LogFollower, LogState, run_flags
 from granwall.runfolder import Manifest, RunFolder, RunFolderError
+from granwall.runfolder.integrity import start_time
 from granwall.runfolder.identity import git_commit
 from granwall.runfolder.files import LOG
 
@@ -33,6 +36,47 @@ class RunError(RuntimeError):
     def __init__(self, run: str, stage: str, reason: str):
         super().__init__(f"run {run} failed in stage '{stage}': {reason}")
         self.run, self.stage, self.reason = run, stage, reason
+
+
+class RunInterrupted(RunError):
+    """A run stopped by a signal (Ctrl-C, SIGTERM, SIGHUP): interrupted, to be resumed."""
+
+    def __init__(self, run: str, stage: str, reason: str):
+        RuntimeError.__init__(self, f"run {run} interrupted in stage '{stage}': {reason}; "
+                                    "continue it with --resume")
+        self.run, self.stage, self.reason = run, stage, reason
+
+
+#: Signals that interrupt a run (it stays resumable) rather than fail it.
+STOP_SIGNALS = {signal.SIGINT: "SIGINT (Ctrl-C)", signal.SIGTERM: "SIGTERM", signal.SIGHUP: "SIGHUP"}
+#: Set once granwall is asked to stop: no new run starts; the LAMMPS children running now.
+STOP = threading.Event()
+_CHILDREN: set[subprocess.Popen] = set()
+_CHILDREN_LOCK = threading.Lock()
+
+
+def stop_all(signum: int = signal.SIGINT) -> int:
+    """Stop every LAMMPS child this process runs with ``signum``; no new run starts. The number signalled."""
+    STOP.set()
+    with _CHILDREN_LOCK:
+        children = [p for p in _CHILDREN if p.poll() is None]
+    for proc in children:
+        try:
+            proc.send_signal(signum)
+        except ProcessLookupError:
+            pass
+    return len(children)
+
+
+def signal_reason(rc: int) -> str:
+    """What a negative return code means: 'killed by SIGKILL (9: the out-of-memory killer, or kill -9)'."""
+    names = {signal.SIGKILL: "the out-of-memory killer, or kill -9", signal.SIGSEGV: "a segmentation fault",
+             signal.SIGABRT: "an abort", signal.SIGBUS: "a bus error"}
+    try:
+        name = signal.Signals(-rc).name
+    except ValueError:
+        return f"exit code {rc}"
+    return f"LAMMPS was killed by {name}" + (f" ({names[-rc]})" if -rc in names else "")
 
 
 def versions(lmp_exe: str | None = None, engine_name: str = "lammps") -> dict:
@@ -126,19 +170,36 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
     env = _engine_env(engine_name) | {"OMP_NUM_THREADS": str(omp)}
     if lmp and engine_name == "lammps":
         _check_executable(m.name, lmp, folder.file(deck or m.deck), env)
+    if STOP.is_set():
+        raise RunInterrupted(m.name, "setup", "granwall was asked to stop before it started")
     m = folder.update(status="running", started=now(), command=argv, mpi_ranks=mpi, omp_threads=omp,
-                      versions=versions(lmp, engine_name), pid=None, error=None, batch_job=_batch_job(), finished=None)
+                      versions=versions(lmp, engine_name), pid=None, pid_start=None, error=None, stopped=None,
+                      batch_job=_batch_job(), finished=None)
     folder.keep_log("interrupted")  # an interrupted earlier try: keep its log
     follower = LogFollower(folder.log)
+    watcher = CheckpointWatcher(folder, m.identity.key, time.time_ns())
     t0 = time.monotonic()
     with open(folder.file("stdout.txt"), "w") as out, open(folder.file("stderr.txt"), "w") as err:
-        proc = subprocess.Popen(argv, cwd=folder.path, env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
-                                preexec_fn=_die_with_parent)
-        folder.update(pid=proc.pid)
-        while not _exited(proc, poll):  # wakes as soon as LAMMPS ends, or every poll seconds
-            if on_progress:
-                on_progress(follower.poll())
+        proc = _launch(argv, folder.path, env, out, err)
+        try:
+            folder.update(pid=proc.pid, pid_start=start_time(proc.pid))
+            while not _exited(proc, poll):  # wakes as soon as LAMMPS ends, or every poll seconds
+                if on_progress:
+                    on_progress(follower.poll())
+                watcher.poll()
+        finally:
+            with _CHILDREN_LOCK:
+                _CHILDREN.discard(proc)
     return _finish(folder, follower.poll(), proc.returncode, time.monotonic() - t0)
+
+
+def _launch(argv: list[str], cwd: Path, env: dict, out, err) -> subprocess.Popen:
+    """Start LAMMPS (registered, so that stop_all reaches it)."""
+    with _CHILDREN_LOCK:
+        proc = subprocess.Popen(argv, cwd=cwd, env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
+                                preexec_fn=_die_with_parent)
+        _CHILDREN.add(proc)
+    return proc
 
 
 def _exited(proc: subprocess.Popen, seconds: float) -> bool:
@@ -155,7 +216,10 @@ def _check_executable(run: str, lmp: str, deck, env: dict) -> None:
     (parsed with -skiprun; e.g. Debian's 29 Sep 2021 release has no extract_setting())."""
     from granwall.execute.liggghts_engine import refused_commands
 
-    refused = refused_commands(lmp, deck, env)
+    try:
+        refused = refused_commands(lmp, deck, env)
+    except ValueError as exc:
+        raise RunError(run, "setup", f"--lmp {exc}") from None
     if refused:
         listed = "; ".join(f"'{cmd}' ({err})" for cmd, err in refused[:3])
         raise RunError(run, "setup", f"{lmp} cannot run this deck: {listed}")
@@ -185,7 +249,15 @@ def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Mani
     if rc == 0 and state.done:
         return folder.update(status="done", outputs=folder.record_outputs(), **changes)
     stage = state.current.label if state.current and not state.current.done else "setup"
-    reason = state.error or _tail(folder.file("stderr.txt")) or f"exit code {rc}"
+    if -rc in STOP_SIGNALS:  # interrupted, not failed: the log stays for the next try to keep
+        where = state.current.label if state.current else "setup"
+        stopped = f"stopped by {STOP_SIGNALS[-rc]} at step {state.step} in {where}"
+        folder.update(status="running", stopped=stopped, **changes)
+        raise RunInterrupted(m.name, where, stopped)
+    reason = state.error or _tail(folder.file("stderr.txt"))
+    if rc < 0 and not state.error:
+        reason = signal_reason(rc) + (f" | {reason}" if reason else "")
+    reason = reason or f"exit code {rc}"
     folder.update(status="failed", error={"stage": stage, "step": state.step, "reason": reason}, **changes)
     folder.keep_log("failed")
     raise RunError(m.name, stage, f"{reason} (step {state.step}; see {folder.path})")

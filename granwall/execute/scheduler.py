@@ -24,6 +24,7 @@ Safety rules the templates keep:
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
 import os
@@ -87,6 +88,17 @@ def sanitize_name(text: str) -> str:
     if not name or not name[0].isalnum():
         name = "j" + name
     return name[:128]
+
+
+def unique_name(text: str) -> str:
+    """A job name for ``text`` that two different texts never share: :func:`sanitize_name`'s
+    when it keeps every character, else its first 119 characters, '-' and 8 hex digits of the
+    SHA-256 of ``text`` (a 64-character campaign name with a long run folder name still gives
+    one name per run)."""
+    name = sanitize_name(text)
+    if name == str(text):
+        return name
+    return f"{name[:119]}-{hashlib.sha256(str(text).encode()).hexdigest()[:8]}"
 
 
 def validate_name(name: str) -> str:

@@ -40,20 +40,22 @@ def owner(out: Outdir) -> Campaign | None:
         return None
 
 
-def current_identities(campaign: Campaign | None, outdir: Path | None = None) -> dict[str, Identity]:
-    """What ``campaign`` renders today, by folder name; {} if unknown."""
-    from granwall.execute.pipeline import render_run
+def current_identities(campaign: Campaign | None, outdir: Path) -> dict[str, Identity]:
+    """What ``campaign``'s runs are today, by folder name, without rendering a deck (today's
+    parameters and versions; the deck as recorded: ``granwall run`` and ``render`` compare the
+    deck too); {} if unknown."""
+    from granwall.execute.pipeline import unrendered_identity
 
     if campaign is None:
         return {}
     found, packings = {}, {}
     for run in campaign.runs:
         if run.packing_folder not in packings:
-            packings[run.packing_folder] = render_run(run, "packing", outdir=outdir)[1]
+            packings[run.packing_folder] = unrendered_identity(run, "packing", outdir)
         found[run.packing_folder] = packings[run.packing_folder]
         if run.has_motion:
-            found[run.folder] = render_run(run, "motion", packings[run.packing_folder], outdir)[1]
-    return found
+            found[run.folder] = unrendered_identity(run, "motion", outdir, packings[run.packing_folder])
+    return {k: v for k, v in found.items() if v is not None}
 
 
 def _row(folder: RunFolder, current: Identity | None, expected: dict | None) -> list[str]:

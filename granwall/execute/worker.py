@@ -8,6 +8,7 @@ starts in ~0.1 s rather than the ~0.35 s of granwall's run-folder, schema and mo
 
 from __future__ import annotations
 
+import signal
 import sys
 
 from granwall.execute import engine
@@ -28,4 +29,6 @@ def run_deck(deck: str, log: str, extra: list[str]) -> int:
 
 
 if __name__ == "__main__":
+    # Ctrl-C stops LAMMPS at once (Python's handler would only raise after lmp.file() returns)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     sys.exit(run_deck(sys.argv[1], sys.argv[2], sys.argv[3:]))

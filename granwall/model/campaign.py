@@ -54,6 +54,10 @@ class CampaignFile(BaseModel):
     sweep: Sweep | None = None
 
 
+#: Longest run name (bytes) a folder name keeps; the rest is cut (``~`` marks the cut).
+MAX_NAME = 120
+
+
 @dataclass(frozen=True)
 class StatePoint:
     """One state point: its scene, its folder name and the packing it starts from."""
@@ -66,7 +70,12 @@ class StatePoint:
 
     @property
     def folder(self) -> str:
-        return f"{self.name}-{self.hash}"
+        """``<name>-<hash>``; a name longer than MAX_NAME characters is cut there (the hash, which
+        names the state point, stays whole: no two runs share a folder, and the file system's
+        255-byte limit on a name is never reached)."""
+        name = self.name if len(self.name.encode()) <= MAX_NAME else self.name.encode()[:MAX_NAME].decode(
+            errors="ignore").rstrip("_.-") + "~"
+        return f"{name}-{self.hash}"
 
     @property
     def packing_folder(self) -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import fcntl
-import hashlib
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -14,6 +13,7 @@ from granwall.model.schema import Scene
 from granwall.runfolder import files
 from granwall.runfolder.files import DamagedFile, RunFolderError, read_json, write_json
 from granwall.runfolder.identity import Identity
+from granwall.runfolder.integrity import alive, input_problem, record, sha256
 from granwall.runfolder.manifest import Manifest
 
 #: States beyond the manifest's status that a reader may see.
@@ -66,8 +66,10 @@ class RunFolder:
             raise RunFolderError(f"{self.path}: bad manifest update: {err.errors()[0]}") from None
         return self.write(manifest)
 
-    def params(self) -> Scene:
-        """The run's resolved parameters, validated."""
+    def params(self, manifest: Manifest | None = None) -> Scene:
+        """The run's resolved parameters, validated; DamagedFile when params.json or the deck
+        differ from what the manifest recorded when the folder was written."""
+        self.check_inputs(manifest)
         path = self.file(files.PARAMS)
         data = read_json(path)
         if data is None:
@@ -80,6 +82,20 @@ class RunFolder:
     def raw_params(self) -> dict:
         return read_json(self.file(files.PARAMS)) or {}
 
+    def check_inputs(self, manifest: Manifest | None = None) -> None:
+        """DamagedFile naming the first input (params.json, the deck) that changed since the
+        manifest recorded it ("params.json changed since the run: mu_wall 0.5 -> 0.25")."""
+        m = manifest or self.manifest()
+        problem = input_problem(self.path, m)
+        if problem:
+            raise DamagedFile(*problem)
+
+    def record_inputs(self, manifest: Manifest) -> Manifest:
+        """``manifest`` with params.json and its deck recorded as they are now."""
+        inputs = {n: record(self.file(n)) for n in (files.PARAMS, manifest.deck) if self.file(n).exists()}
+        return Manifest.model_validate(manifest.model_dump(mode="json") | {"inputs": inputs,
+                                                                          "recorded_params": self.raw_params()})
+
     @classmethod
     def create(cls, path: Path, scene: Scene, deck_name: str, deck_text: str, manifest: Manifest) -> "RunFolder":
         """Write a new run folder: its deck, params.json and a pending manifest."""
@@ -87,7 +103,7 @@ class RunFolder:
         folder.path.mkdir(parents=True, exist_ok=True)
         folder.file(deck_name).write_text(deck_text)
         write_json(folder.file(files.PARAMS), scene.model_dump(mode="json"))
-        folder.write(manifest)
+        folder.write(folder.record_inputs(manifest))
         return folder
 
     # ---- states -------------------------------------------------------------------------
@@ -100,7 +116,12 @@ class RunFolder:
             return str(exc)
         except RunFolderError:
             return "missing"
-        if m.status == "running" and not m.batch_job and not alive(m.pid):
+        if m.status == "running" and (m.batch_job or alive(m.pid, m.pid_start)):
+            return "running"
+        problem = input_problem(self.path, m)
+        if problem:
+            return str(DamagedFile(*problem))
+        if m.status == "running":
             return "interrupted"
         if current is not None and m.status in ("done", "failed") and self.stale_parts(m, current):
             return "stale"
@@ -130,8 +151,8 @@ class RunFolder:
         return self.file(files.LOG)
 
     def earlier_logs(self) -> list[Path]:
-        """Logs of interrupted tries, oldest first."""
-        return sorted(self.path.glob("log.*.interrupted"))
+        """Logs of earlier tries (interrupted, or failed: LAMMPS killed, crashed), oldest first."""
+        return sorted([*self.path.glob("log.*.interrupted"), *self.path.glob("log.*.failed")])
 
     def logs(self) -> list[Path]:
         """Every log of the run that counts: interrupted tries, oldest first, then the current one."""
@@ -190,17 +211,3 @@ class RunFolder:
         return path
 
 
-def sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def alive(pid: int | None) -> bool:
-    """Whether process ``pid`` still runs (a zombie does not)."""
-    try:
-        return bool(pid) and Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] not in "ZX"
-    except (FileNotFoundError, IndexError):
-        return False

@@ -44,8 +44,12 @@ class Identity(BaseModel):
 
 def identity(params: dict, deck_text: str, granwall: str, lammps: str, packing: str | None = None) -> Identity:
     """The identity of a run with resolved ``params``, rendered deck ``deck_text`` and versions."""
-    parts = {"params": digest(params), "deck": digest(deck_commands(deck_text)), "granwall": str(granwall),
-             "lammps": str(lammps), "packing": packing}
+    return from_parts(digest(params), digest(deck_commands(deck_text)), granwall, lammps, packing)
+
+
+def from_parts(params: str, deck: str, granwall: str, lammps: str, packing: str | None = None) -> Identity:
+    """The identity of digests ``params`` and ``deck`` and the versions (what :func:`identity` hashes)."""
+    parts = {"params": params, "deck": deck, "granwall": str(granwall), "lammps": str(lammps), "packing": packing}
     return Identity(key=digest(parts, 16), **parts)
 
 

@@ -45,6 +45,15 @@ class OutputRecord(BaseModel):
     sha256: str
 
 
+class CheckpointRecord(OutputRecord):
+    """A checkpoint as granwall saw it once LAMMPS had written it: whose (identity key) and
+    at which step, with its size and SHA-256; a resume uses only a file that still matches."""
+
+    step: int
+    identity: str
+    mtime_ns: int = 0
+
+
 class Manifest(BaseModel):
     """Everything a run folder says about its run (manifest.json)."""
 
@@ -69,6 +78,7 @@ class Manifest(BaseModel):
     omp_threads: int = 1
     versions: dict = Field(default_factory=dict)
     pid: int | None = None
+    pid_start: int | None = None  # the process' start time (/proc/<pid>/stat field 22, clock ticks)
     error: RunFailure | None = None
     batch_job: dict | None = None
     wall_seconds: float | None = None
@@ -78,6 +88,10 @@ class Manifest(BaseModel):
     not_quiescent: list[str] = Field(default_factory=list)
     accepted_identity: str | None = None  # an identity key the user accepted for these results (--stale keep)
     outputs: dict[str, OutputRecord] = Field(default_factory=dict)
+    inputs: dict[str, OutputRecord] = Field(default_factory=dict)  # params.json and the deck as written
+    recorded_params: dict | None = None  # params.json as written (names what an edit changed)
+    checkpoints: dict[str, CheckpointRecord] = Field(default_factory=dict)
+    stopped: str | None = None  # a signal that stopped the run ("SIGINT at step 290000 in move_wall")
     warnings: list[str] = Field(default_factory=list)  # LAMMPS' WARNING lines, in order
     base: dict | None = None  # the frozen base as built: requested, placed, packing_fraction
     flags: list[str] = Field(default_factory=list)  # validity flags: why a result may not be trusted

@@ -69,7 +69,11 @@ class Outdir:
         record = self.record() or {}
         if record and record.get("name") != name and not force:
             raise RunFolderError(f"{self.path} belongs to campaign '{record.get('name')}', not '{name}': "
-                                 "choose another -o, or pass --force-outdir to add this campaign's runs")
+                                 "choose another -o, or pass --force-outdir to add this campaign's runs beside "
+                                 "its own (status and analyze then show both campaigns' runs)")
+        if record and record.get("name") != name:  # --force-outdir: the other campaign's runs stay members
+            runs = sorted(set(record.get("runs", [])) | set(runs))
+            packings = sorted(set(record.get("packings", [])) | set(packings))
         history = list(record.get("history", []))
         if record and record.get("source") != source:
             history.append({"name": record.get("name"), "source": record.get("source"),
