@@ -336,3 +336,23 @@ def test_output_into_a_run_folder_or_through_a_symlink_is_refused(finished, tmp_
     for where in (target, tmp_path / "link", tmp_path / "link" / "sub"):
         assert_one_line(granwall("render", path, "-o", where), "run folder", "choose another -o", code=2)
     assert not (target / "campaign.json").exists() and not (target / "sub").exists()
+
+
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="no liggghts executable (bash .ci/liggghts-install.sh)")
+def test_liggghts_own_error_line_reaches_the_manifest(tmp_path):
+    """An insertion region no grain fits in (the deck edited, and recorded again): LIGGGHTS stops
+    in error->one, whose MPI_Abort flushes no log; its screen is line-buffered stdout."""
+    import re
+
+    from granwall.execute.runner import RunError
+
+    camp = small_campaign(name="lig", count=200, radius=2.5, engine="liggghts")
+    packing, _ = pipeline.prepare_all(camp, tmp_path)[0]
+    deck = packing.file("packing.in")
+    deck.write_text(re.sub(r"(region\s+pour_zone cylinder z 0.0 0.0) \S+", r"\1 0.3", deck.read_text()))
+    packing.write(packing.record_inputs(packing.manifest()))
+    with pytest.raises(RunError, match="ERROR: Unable to calculate region volume"):
+        pipeline.start(packing, 2, 1, None, False)
+    error = packing.manifest().error
+    assert error.stage == "fill" and error.reason.startswith("ERROR: Unable to calculate region volume")
+    assert "You may or may not see output" not in error.reason

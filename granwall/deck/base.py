@@ -107,11 +107,21 @@ def _accept(candidates: np.ndarray, placed: list, diameter: float) -> list:
     return out
 
 
-def _grid(reach: float, diameter: float) -> np.ndarray:
+def _grid_blocks(reach: float, diameter: float, band: float = math.inf):
+    """The grid points (HOLE_GRID d apart) with r <= ``reach`` and r >= ``reach - band``, a block
+    of rows at a time (the order of the whole grid; memory bounded at any radius)."""
     g = np.arange(-reach, reach + HOLE_GRID, HOLE_GRID * diameter)
-    gx, gy = np.meshgrid(g, g, indexing="ij")
-    inside = np.hypot(gx, gy) <= reach
-    return np.column_stack([gx[inside], gy[inside]])
+    for rows in np.array_split(g, max(1, len(g) // 200)):
+        gx, gy = np.meshgrid(rows, g, indexing="ij")
+        r = np.hypot(gx, gy)
+        keep = (r <= reach) & (r >= reach - band)
+        if keep.any():
+            yield np.column_stack([gx[keep], gy[keep]])
+
+
+def _grid(reach: float, diameter: float, band: float = math.inf) -> np.ndarray:
+    blocks = list(_grid_blocks(reach, diameter, band))
+    return np.concatenate(blocks) if blocks else np.zeros((0, 2))
 
 
 def hole_sizes(layer: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -129,14 +139,7 @@ def largest_hole(layer: np.ndarray, reach: float, diameter: float = 1.0) -> floa
     from scipy.spatial import cKDTree  # noqa: PLC0415
 
     tree = cKDTree(np.asarray(layer)[:, :2])
-    g = np.arange(-reach, reach + HOLE_GRID, HOLE_GRID * diameter)
-    widest = 0.0
-    for rows in np.array_split(g, max(1, len(g) // 200)):
-        gx, gy = np.meshgrid(rows, g, indexing="ij")
-        inside = np.hypot(gx, gy) <= reach
-        if inside.any():
-            widest = max(widest, float(tree.query(np.column_stack([gx[inside], gy[inside]]))[0].max()))
-    return widest
+    return max(float(tree.query(block)[0].max()) for block in _grid_blocks(reach, diameter))
 
 
 def fill_holes(layer: list, reach: float, z: float, diameter: float = 1.0) -> list:
@@ -148,8 +151,7 @@ def fill_holes(layer: list, reach: float, z: float, diameter: float = 1.0) -> li
 
     The hole sizes are measured once (a KD-tree) and then lowered by each filler's distance
     alone, so the cost is near linear in the band's grid points and grains."""
-    points = _grid(reach, diameter)
-    points = points[np.hypot(points[:, 0], points[:, 1]) >= reach - RIM_BAND * diameter]
+    points = _grid(reach, diameter, RIM_BAND * diameter)
     if not len(points):
         return layer
     size = hole_sizes(layer, points)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import ctypes
 import os
 import platform
+import shutil
 import signal
 import subprocess
 import sys
@@ -136,7 +137,10 @@ def _liggghts_command(deck: str, mpi: int, launcher: str | None, exe: str | None
     exe = exe or liggghts_engine.executable()
     if not exe:
         raise RunError("-", "setup", "no LIGGGHTS executable (apt-get install liggghts, or name it with --lmp)")
-    argv = [exe, "-in", deck, "-log", LOG, "-screen", "/dev/null"]  # LIGGGHTS 3.8 writes to a NULL screen: segfault
+    # The screen is stdout (stdout.txt; -screen none segfaults LIGGGHTS 3.8), line-buffered by
+    # stdbuf: LIGGGHTS' own ERROR line reaches the file before an MPI_Abort, which flushes nothing.
+    line_buffered = [shutil.which("stdbuf"), "-oL"] if shutil.which("stdbuf") else []
+    argv = [*line_buffered, exe, "-in", deck, "-log", LOG]
     if mpi <= 1:
         return argv
     launch = launcher or liggghts_engine.mpirun_executable()
@@ -254,7 +258,7 @@ def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Mani
         stopped = f"stopped by {STOP_SIGNALS[-rc]} at step {state.step} in {where}"
         folder.update(status="running", stopped=stopped, **changes)
         raise RunInterrupted(m.name, where, stopped)
-    reason = state.error or _tail(folder.file("stderr.txt"))
+    reason = state.error or _error_line(folder.file("stdout.txt")) or _tail(folder.file("stderr.txt"))
     if rc < 0 and not state.error:
         reason = signal_reason(rc) + (f" | {reason}" if reason else "")
     reason = reason or f"exit code {rc}"
@@ -271,6 +275,15 @@ def _packing_base(folder: RunFolder, m: Manifest) -> dict:
         return RunFolder(folder.path.parent / m.packing).manifest().base or {}
     except RunFolderError:
         return {}
+
+
+def _error_line(path: Path) -> str:
+    """The first ERROR line an engine printed on its screen (stdout), '' if none."""
+    try:
+        with open(path, errors="replace") as fh:
+            return next((line.strip() for line in fh if line.startswith("ERROR")), "")
+    except FileNotFoundError:
+        return ""
 
 
 def _tail(path: Path, lines: int = 3) -> str:

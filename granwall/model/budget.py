@@ -15,6 +15,9 @@ MAX_CHECKPOINTS = 100_000  # restart files written over the protocol
 MAX_THERMO_LINES = 1_000_000  # lines of the log
 MAX_SLABS = 100_000  # slabs of one profile
 MAX_PROFILE_ROWS = 10_000_000  # slab rows over all the profiles of a run
+#: Widest lattice base (radius in grain diameters): its hole check measures a d/50 grid over the
+#: disc, 2e7 points and ~10 s of rendering at 40 d, growing as R^2 (a random base has no bound).
+MAX_LATTICE_RADIUS = 40.0
 #: Measured on LAMMPS 22 Jul 2025: chunk/atom bin/1d with two per-chunk computes and a fix
 #: ave/time holds ~100 B per slab (2.0 GB for 2e7 slabs); a profile row is ~40 B of text, a
 #: thermo line ~100 B.
@@ -35,7 +38,17 @@ def budget_problems(scene: Scene) -> list[tuple[str, str]]:
     for contact times at dt = 1e-9 tau) is valid physics, only not a run to start; campaigns
     check every run's scene with it before anything runs.
     """
-    return _stage_steps(scene) + _intervals(scene) + _output_volume(scene) + _profile_volume(scene)
+    return _stage_steps(scene) + _intervals(scene) + _output_volume(scene) + _profile_volume(scene) + _base(scene)
+
+
+def _base(scene: Scene) -> list[tuple[str, str]]:
+    """A lattice base wider than MAX_LATTICE_RADIUS diameters (its render would take minutes)."""
+    wide = scene.container.radius / scene.particles.diameter
+    if scene.base.layout != "lattice" or wide <= MAX_LATTICE_RADIUS:
+        return []
+    return [("container.radius", f"{scene.container.radius:g} d = {wide:g} diameters with base.layout = 'lattice': "
+             f"its hole check grows as R^2 (~{10 * (wide / MAX_LATTICE_RADIUS) ** 2:.0f} s to render); at most "
+             f"{MAX_LATTICE_RADIUS:g} diameters, or use base.layout: random")]
 
 
 def _stage_steps(scene: Scene) -> list[tuple[str, str]]:
