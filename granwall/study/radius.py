@@ -30,6 +30,26 @@ TREND = ["wall_zeta_mean", "wall_zeta_median", "wall_zeta_above_0.9", "mobilisat
          "sigma_sat_scaled", "wall_share"]
 
 
+def sigma_base(profile: pd.DataFrame, setup: obs.Setup) -> float:
+    """Mean sigma_zz (mg/d^2) over the 5 d from 1 d above the base top (the report's sigma_base)."""
+    try:
+        return obs.fits.saturation_stress_estimate(profile["z"], profile["sigma_zz"], setup.base_top + 1.0)
+    except ValueError:
+        return math.nan
+
+
+def series_minimum(run, setup: obs.Setup) -> dict:
+    """The smallest sigma_base (mg/d^2) of the movement's series and the wall travel (d) there."""
+    path = run.file("move_wall", "series.dat")
+    if not path.exists():
+        return {}
+    blocks = read_profile(path, run.profile_slabs)
+    start = (run.stage("move_wall") or {}).get("begin_step", blocks[0].step)
+    values = [sigma_base(obs.stress_profile(b.table, setup), setup) for b in blocks]
+    k = int(pd.Series(values).idxmin())
+    return {"series_sigma_min": values[k], "series_travel_at_min": run.wall_displacement((blocks[k].step - start) * run.timestep)}
+
+
 def state_row(run, label: str, model: str) -> dict:
     """Every quantity of granwall.study.mobilisation for the end of stage ``label`` of ``run``."""
     setup = obs.Setup.from_run(run)
@@ -43,7 +63,9 @@ def state_row(run, label: str, model: str) -> dict:
            "seed": run.params.get("seed"), "wall_velocity": run.wall_velocity,
            "travel": 0.0 if run.move_time is None else run.wall_displacement(run.move_time),
            "quiescent": stage.get("quiescent"), "verdict": stage.get("verdict"), "ke_pp": stage.get("ke_pp")}
-    row |= mob.profile_summary(profile, setup, z0, model)
+    row |= mob.profile_summary(profile, setup, z0, model) | {"sigma_base": sigma_base(profile, setup)}
+    if label == "move_wall":
+        row |= series_minimum(run, setup)
     row |= mob.wall_summary(contacts, profile, setup, z0, obs.ZetaRegions().middle)
     return row
 
@@ -110,14 +132,17 @@ PAPER_MIN_SCALED = (0.92, 0.96)
 
 
 def claim8_markdown(moves: pd.DataFrame) -> str:
-    """The claim-8 table: per upward move, the measured band stress beside Janssen's with mu_w M."""
+    """The claim-8 table: per upward move, the series minimum and the band stress beside Janssen's with mu_w M."""
     paper = sum(PAPER_MIN_SCALED) / 2.0
-    rows = ["| R (d) | v_s (d/tau) | travel (d) | wall zeta mean | M | K at the wall | sigma / (rho g R) measured "
-            "| Janssen 1 / (2 K mu_w M) | Janssen at M = 1 | M the paper's 0.92-0.96 needs at this K |",
-            "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| R (d) | v_s (d/tau) | travel (d) | minimum sigma_base during the move (mg/d^2), at travel (d) "
+            "| that minimum / (rho g R) | wall zeta mean | M | K at the wall | band sigma / (rho g R) "
+            "| Janssen 1 / (2 K mu_w M) | Janssen at M = 1 | M that the paper's 0.92-0.96 needs at this K |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in moves.sort_values(["radius", "wall_velocity"]).iterrows():
         needed = 1.0 / (2.0 * r["K_wall"] * 0.5 * paper)
-        rows.append(f"| {r['radius']:g} | {r['wall_velocity']:g} | {r.get('travel', math.nan):.2g} "
+        low = r.get("series_sigma_min", math.nan)
+        rows.append(f"| {r['radius']:g} | {r['wall_velocity']:g} | {r['travel']:.2g} "
+                    f"| {low:.2f} at {r.get('series_travel_at_min', math.nan):.2f} | {low / r['rho_g_R']:.2f} "
                     f"| {r['wall_zeta_mean']:.3f} | {r['mobilisation']:.3f} +/- {r['mobilisation_err']:.3f} "
                     f"| {r['K_wall']:.3f} +/- {r['K_wall_err']:.3f} | {r['sigma_band_scaled']:.3f} "
                     f"| {r['janssen_pred_scaled']:.3f} | {r['janssen_full_mobilisation']:.3f} | {needed:.2f} |")
