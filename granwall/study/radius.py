@@ -30,6 +30,14 @@ TREND = ["wall_zeta_mean", "wall_zeta_median", "wall_zeta_above_0.9", "mobilisat
          "sigma_sat_scaled", "wall_share"]
 
 
+def stage_value(run, label: str, name: str):
+    """Field ``name`` of the manifest's record of stage ``label`` (None when absent)."""
+    stage = run.stage(label)
+    if stage is None:
+        return None
+    return stage.get(name) if isinstance(stage, dict) else getattr(stage, name, None)
+
+
 def sigma_base(profile: pd.DataFrame, setup: obs.Setup) -> float:
     """Mean sigma_zz (mg/d^2) over the 5 d from 1 d above the base top (the report's sigma_base)."""
     try:
@@ -44,7 +52,7 @@ def series_minimum(run, setup: obs.Setup) -> dict:
     if not path.exists():
         return {}
     blocks = read_profile(path, run.profile_slabs)
-    start = (run.stage("move_wall") or {}).get("begin_step", blocks[0].step)
+    start = stage_value(run, "move_wall", "begin_step") or blocks[0].step
     values = [sigma_base(obs.stress_profile(b.table, setup), setup) for b in blocks]
     k = int(pd.Series(values).idxmin())
     return {"series_sigma_min": values[k], "series_travel_at_min": run.wall_displacement((blocks[k].step - start) * run.timestep)}
@@ -58,11 +66,10 @@ def state_row(run, label: str, model: str) -> dict:
     z0 = obs.pile_height(profile, setup)
     atoms = read_atoms(run.file(label, "atoms.dump"))
     contacts = mob.wall_contacts(atoms, setup, z0, obs.ZetaRegions().middle)
-    stage = run.stage(label) or {}
     row = {"run": run.name, "state": label, "radius": setup.radius, "grains": setup.n_mobile,
            "seed": run.params.get("seed"), "wall_velocity": run.wall_velocity,
            "travel": 0.0 if run.move_time is None else run.wall_displacement(run.move_time),
-           "quiescent": stage.get("quiescent"), "verdict": stage.get("verdict"), "ke_pp": stage.get("ke_pp")}
+           **{k: stage_value(run, label, k) for k in ("quiescent", "verdict", "ke_pp")}}
     row |= mob.profile_summary(profile, setup, z0, model) | {"sigma_base": sigma_base(profile, setup)}
     if label == "move_wall":
         row |= series_minimum(run, setup)
@@ -72,8 +79,8 @@ def state_row(run, label: str, model: str) -> dict:
 
 def moved(run) -> bool:
     """Whether the run's wall movement has ended and its end state is on disk (the relax may still run)."""
-    stage = run.stage("move_wall") or {}
-    return stage.get("end_step") is not None and run.file("move_wall", "atoms.dump").exists()
+    return (stage_value(run, "move_wall", "end_step") is not None
+            and run.file("move_wall", "atoms.dump").exists())
 
 
 def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:
