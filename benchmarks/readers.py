@@ -145,7 +145,7 @@ def reader_rows(path: Path, label: str, repeat: int) -> list[dict]:
 
 
 def analyse_state(atoms_path: Path, pairs_path: Path, before_path: Path, radius: float, top: float) -> None:
-    """What granwall analyze does with one stage-end state's dumps (report_tables.analyze_contacts
+    """What granwall analyze does with one stage-end state's dumps (analysis.collect.analyze_contacts
     and analyze_motion, without the figures)."""
     setup = obs.Setup(radius)
     atoms, pairs = dumps.read_atoms(atoms_path), dumps.read_pairs(pairs_path)

@@ -215,7 +215,7 @@ def status(outdir):
 @click.option("--pdf", is_flag=True, help="also write every figure as PDF (vector; ~1.5x the drawing time)")
 def analyze(outdir, output, jobs, pdf):
     """Read every run under OUTDIR into tables, the paper's figures and a report page."""
-    from granwall.analysis.report import analyze as run_analysis
+    from granwall.report.build import analyze as run_analysis
 
     outdir = _existing_folder(outdir)
     check_outdir(Path(output) if output else outdir / "analysis", create=False)

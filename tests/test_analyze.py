@@ -1,4 +1,4 @@
-"""granwall.analysis.report.analyze and the observables on real LAMMPS output.
+"""granwall.report.build.analyze and the observables on real LAMMPS output.
 
 A session fixture renders and runs a small scene once (300 spheres, R = 3 d: a packing deck,
 ~25 s of one core, then a motion deck moving the wall at 0.1 d/tau for 5 tau and relaxing,
@@ -22,8 +22,8 @@ from granwall.analysis.readers import load_run, read_atoms, read_pairs, read_pro
 from granwall.deck.render import render_deck
 from granwall.model.budget import profile_estimate
 from scenes import write_manifest
-from granwall.analysis.report import analyze
-from granwall.analysis.report_tables import TABLES
+from granwall.report.build import analyze
+from granwall.analysis.collect import TABLES
 from granwall.model.schema import Scene
 
 SCENE = {

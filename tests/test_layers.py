@@ -7,7 +7,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1] / "granwall"
 #: Layers in the order data flows; a module may import its own layer and the ones before it.
-LAYERS = ["model", "runfolder", "deck", "execute", "analysis", "study"]
+LAYERS = ["model", "runfolder", "deck", "execute", "analysis", "report", "study"]
 
 
 def imports() -> dict[str, set[str]]:

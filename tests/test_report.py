@@ -20,10 +20,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granwall.analysis import fits, report_columns, report_paper, report_provenance
+from granwall.analysis import fits
+from granwall.report import columns as report_columns, paper as report_paper, provenance as report_provenance
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_profile
-from granwall.analysis.report import analyze
+from granwall.report.build import analyze
 from granwall.execute import engine
 from scenes import run_small
 
@@ -143,7 +144,7 @@ def test_a_hydrostatic_top_alone_gives_an_undetermined_fit(campaign):
     fit = fits.fit_vanel_clement(prof["z"], prof["sigma_zz"], z0, rho_g, setup.radius, setup.mu_wall,
                                  z_min=z0 - 5.0, z_max=z0 - 1.0)
     assert fits.quality(fit).startswith("undetermined")
-    from granwall.analysis.figures import fit_label  # noqa: PLC0415
+    from granwall.report.figures import fit_label  # noqa: PLC0415
 
     assert "undetermined" in fit_label(fit) and f"{fit.params['janssen_length']:.3g}" not in fit_label(fit)
 

@@ -124,7 +124,7 @@ def assert_same_analysis(ref: Path, out: Path, tmp_path: Path) -> None:
     """Every analysis table of the resumed outdir equals the uninterrupted one's."""
     import pandas as pd
 
-    from granwall.analysis.report import analyze
+    from granwall.report.build import analyze
 
     a, b = analyze(ref, tmp_path / "ref-analysis"), analyze(out, tmp_path / "out-analysis")
     # provenance.csv says when and how long each run ran: the one table that must differ

@@ -1,1 +1,1 @@
-"""granwall.analysis"""
+"""granwall.report: the analysis presented: tables written, figures, report.md/.html."""

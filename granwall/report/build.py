@@ -22,10 +22,8 @@ from pathlib import Path
 from granwall.analysis.readers import ANALYSIS, discover_runs
 from granwall.runfolder import RunFolderError
 
-#: Modules whose source enters the fingerprint (a code change re-analyses).
-CODE = ["readers.py", "dumps.py", "observables.py", "fits.py", "figures.py", "report.py", "report_tables.py",
-        "report_pages.py", "report_provenance.py", "report_columns.py", "report_paper.py", "paper_captions.py",
-        "propagation.py", "replicates.py"]
+#: Packages whose source enters the fingerprint (a code change re-analyses): the analysis and this report.
+CODE = [Path(__file__).resolve().parents[1] / "analysis", Path(__file__).resolve().parent]
 
 
 def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1, pdf: bool = False) -> Path:
@@ -46,14 +44,14 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
     staging = out / f".staging-{os.getpid()}"
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()
-    from granwall.analysis.report_pages import write_pages  # noqa: PLC0415 - heavy imports only when there is work
-    from granwall.analysis.report_provenance import provenance  # noqa: PLC0415
-    from granwall.analysis.report_tables import collect  # noqa: PLC0415
+    from granwall.report.pages import write_pages  # noqa: PLC0415 - heavy imports only when there is work
+    from granwall.report.provenance import provenance  # noqa: PLC0415
+    from granwall.analysis.collect import collect  # noqa: PLC0415
     from granwall.analysis.replicates import replicates  # noqa: PLC0415
 
     try:
         c = collect(runs)
-        from granwall.analysis import figures  # noqa: PLC0415 - matplotlib only when drawing
+        from granwall.report import figures  # noqa: PLC0415 - matplotlib only when drawing
 
         figures.FORMATS = ("png", "pdf") if pdf else ("png",)
         figs = draw(c, staging, jobs)
@@ -70,7 +68,7 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
 def fingerprint(runs) -> str:
     """sha256 over each run file's name, size and mtime, the analysis code's source and the git
     commit of the code (the report names it)."""
-    from granwall.analysis.report_provenance import git_commit  # noqa: PLC0415
+    from granwall.report.provenance import git_commit  # noqa: PLC0415
 
     h = hashlib.sha256(git_commit().encode())
     for run in sorted(runs, key=lambda r: r.name):
@@ -78,9 +76,9 @@ def fingerprint(runs) -> str:
             if f.is_file():
                 st = f.stat()
                 h.update(f"{run.name}/{f.name}:{st.st_size}:{st.st_mtime_ns}\n".encode())
-    here = Path(__file__).resolve().parent
-    for name in CODE:
-        h.update((here / name).read_bytes())
+    for package in CODE:
+        for source in sorted(package.rglob("*.py")):
+            h.update(source.read_bytes())
     return h.hexdigest()
 
 
@@ -93,14 +91,14 @@ def _up_to_date(out: Path, stamp: str) -> bool:
 
 
 def _safe(name: str) -> str:
-    """A run name as it appears in figure file names (report_paper.file_tag)."""
-    from granwall.analysis.report_paper import file_tag  # noqa: PLC0415
+    """A run name as it appears in figure file names (report.paper.file_tag)."""
+    from granwall.report.paper import file_tag  # noqa: PLC0415
 
     return file_tag(name)
 
 
 def draw(c, folder: Path, jobs: int = 1) -> list[Path]:
-    """Every figure of report_tables.Collector ``c``: per run (Figs. 1, 2/3/7 profiles, 5, 8/9, 10,
+    """Every figure of analysis.collect.Collector ``c``: per run (Figs. 1, 2/3/7 profiles, 5, 8/9, 10,
     force balance), then across runs (Figs. 4, 6, 7 and the series). Profiles carry the fit the
     paper uses for their state (runs table ``paper_fit``). With ``jobs`` > 1 the runs' figures are
     drawn by that many forked processes (matplotlib draws on one core; the figures are most of an
@@ -129,7 +127,7 @@ def _forked_figures(name: str | None, folder: Path) -> list[Path]:
 
 def _figures(c, name: str | None, folder: Path) -> list[Path]:
     """The figures of run ``name``, or the figures across runs for None."""
-    from granwall.analysis import figures  # noqa: PLC0415 - matplotlib only when drawing
+    from granwall.report import figures  # noqa: PLC0415 - matplotlib only when drawing
 
     if name is None:
         return _summary_figures(c, folder)
@@ -160,7 +158,7 @@ def flag_mark(c, run: str, label: str) -> str:
     """' ⚠F<k>' for a flagged stage-end state (the mark the report's tables give it), else ''."""
     import pandas as pd  # noqa: PLC0415
 
-    from granwall.analysis.report_paper import marks  # noqa: PLC0415
+    from granwall.report.paper import marks  # noqa: PLC0415
 
     found = marks(pd.DataFrame(c.rows["validity"])).get((run, label))
     return f" ⚠{found[0]} (flagged)" if found else ""
@@ -194,7 +192,7 @@ def _original_curve(c, name: str) -> list[dict]:
 def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: str) -> list[Path]:
     import pandas as pd  # noqa: PLC0415
 
-    from granwall.analysis import figures  # noqa: PLC0415
+    from granwall.report import figures  # noqa: PLC0415
 
     rows = pd.DataFrame([r for r in c.rows["profiles"] if r["run"] == name])
     if rows.empty:
@@ -220,7 +218,7 @@ def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: st
 def figure_number(c, name: str) -> str:
     """The paper's figure a run's profiles belong with: 2 (original packing, fast upward), 3
     (upward slower than 1e-3 d/tau), 7 (downward)."""
-    from granwall.analysis.report_paper import SLOW  # noqa: PLC0415
+    from granwall.report.paper import SLOW  # noqa: PLC0415
 
     v = next((r.get("wall_velocity") for r in c.rows["runs"] if r["run"] == name), None)
     if v is None or (isinstance(v, float) and math.isnan(v)):
@@ -231,7 +229,7 @@ def figure_number(c, name: str) -> str:
 def _fit_figure(c, name: str, folder: Path, tag: str) -> list[Path]:
     """Fig. 5 of an upward run: its original packing with the Vanel-Clement fit against the same
     packing after the movement and relaxation with the Janssen fit."""
-    from granwall.analysis import figures  # noqa: PLC0415
+    from granwall.report import figures  # noqa: PLC0415
 
     row = next((r for r in c.rows["runs"] if r["run"] == name), {})
     ends, found = c.ends.get(name) or {}, original_end(c, name)
@@ -256,7 +254,7 @@ def _summary_figures(c, folder: Path) -> list[Path]:
     """Across runs: fig04 (final profiles) and fig06 (l, kappa) of the original packings and the
     upward moves, the series of the upward moves, and fig07 for the downward moves alone (their
     base stresses reach ~100x the others: on shared linear axes they would flatten them)."""
-    from granwall.analysis import figures  # noqa: PLC0415
+    from granwall.report import figures  # noqa: PLC0415
 
     out, runs = [], {r["run"]: r for r in c.rows["runs"]}
     curves = []

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from granwall.analysis import report_columns as docs
-from granwall.analysis import report_paper as paper
-from granwall.analysis import report_provenance as provenance
+from granwall.report import columns as docs
+from granwall.report import paper
+from granwall.report import provenance
 from granwall.analysis.observables import ZetaRegions
 
 #: The runs table as shown: its columns, in order (those present).

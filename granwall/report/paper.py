@@ -15,7 +15,7 @@ import re
 import pandas as pd
 
 from granwall.analysis import fits, propagation
-from granwall.analysis.paper_captions import PAPER  # noqa: F401 - the report reads it here
+from granwall.report.captions import PAPER  # noqa: F401 - the report reads it here
 
 #: Below this |v_s| (d/tau) a run belongs with the paper's slow figures (3, 9), else with 2, 8.
 SLOW = 1e-3

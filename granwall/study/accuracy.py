@@ -324,7 +324,7 @@ def write_all(variants, outdir: Path) -> Path:
     """accuracy.csv/.parquet (one row per variant), reference_ensemble.csv/.parquet (mean, std, n
     of each quantity over the reference ensemble), settings.csv/.parquet (setting_means),
     pareto/*.png|pdf and accuracy.md under ``outdir``; return the path of accuracy.csv."""
-    from granwall.analysis.report import write_table  # noqa: PLC0415
+    from granwall.report.build import write_table  # noqa: PLC0415
     from granwall.study.plots import pareto_plots, summary_markdown  # noqa: PLC0415
     from granwall.study.table import ensemble, pooled_scatter, setting_means, table  # noqa: PLC0415
 
