@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.spatial import cKDTree
 
 from granwall.execute import engine
 from granwall.analysis import observables as obs
@@ -23,7 +24,8 @@ from granwall.deck.render import render_deck
 from granwall.model.budget import profile_estimate
 from scenes import write_manifest
 from granwall.report.build import analyze
-from granwall.analysis.collect import TABLES
+from granwall.analysis.collect import TABLES, Collector
+from granwall.analysis.observe import State, coordination
 from granwall.model.schema import Scene
 
 SCENE = {
@@ -120,6 +122,29 @@ def run_files(outdir: Path) -> dict:
     return {p: p.stat().st_mtime_ns for p in outdir.rglob("*") if p.is_file() and "analysis" not in p.parts}
 
 
+def test_real_packing_coordination(outdir):
+    """Contacts per grain from the pairs dump equal the overlaps found from the atoms dump's positions alone;
+    the bulk coordination of a poured frictional packing lies between the frictional (4) and frictionless (6)
+    isostatic values, near 4.5-5.5."""
+    run, setup, prof, z0 = settled(outdir)
+    atoms, pairs = read_atoms(run.file("settle", "atoms.dump")), read_pairs(run.file("settle", "pairs.dump"))
+    pos, radius = atoms[["x", "y", "z"]].to_numpy(), atoms["radius"].to_numpy()
+    i, j = np.array(sorted(cKDTree(pos).query_pairs(2 * radius.max()))).T
+    touching = np.linalg.norm(pos[i] - pos[j], axis=1) < radius[i] + radius[j]
+    mobile = atoms["type"].to_numpy() == 1
+    touching &= mobile[i] | mobile[j]  # frozen base grains never push on each other
+    geometric = np.bincount(i[touching], minlength=len(atoms)) + np.bincount(j[touching], minlength=len(atoms))
+    geometric += (atoms["wall_flag"].to_numpy() > 0).astype(int)
+    counts = coordination.contact_counts(atoms, pairs)
+    assert np.array_equal(counts[mobile], geometric[mobile])
+    c = Collector()
+    coordination.Coordination().per_state(State(run.name, "settle", setup, z0, atoms, pairs, prof), c)
+    summary = c.frames()["coordination_summary"].set_index("region")
+    assert summary.loc["bulk", "grains"] >= 20 and summary.loc["wall", "grains"] >= 20
+    assert 4.0 < summary.loc["bulk", "coordination"] < 6.0, summary
+    assert summary.loc["bulk", "rattler_fraction"] < 0.2
+
+
 def test_analyze_writes_tables_figures_report(outdir):
     before = run_files(outdir)
     t0 = time.monotonic()
@@ -132,6 +157,9 @@ def test_analyze_writes_tables_figures_report(outdir):
                  "fig08_dz_motion-up", "fig10_zeta_motion-up", "fig10_zeta_packing-test", "balance_packing-test",
                  "series_heights"]:
         assert (folder / f"{stem}.png").exists() and (folder / f"{stem}.pdf").exists(), stem
+    states = lambda t: set(map(tuple, pd.read_csv(folder / f"{t}.csv")[["run", "label"]].to_numpy()))  # noqa: E731
+    assert states("coordination") == states("coordination_summary") == states("zeta_summary")  # every state
+    assert len(states("coordination")) >= 3
     runs = pd.read_csv(folder / "runs.csv").set_index("run")
     assert runs.loc["motion-failed", "status"] == "failed" and pd.isna(runs.loc["motion-failed", "stage"])
     assert runs.loc["motion-up", "wall_velocity"] == 0.1 and runs.loc["motion-up", "stage"] == "relax"

@@ -1,7 +1,8 @@
 """The numbers of an analysis: one run folder -> rows of the tidy tables.
 
 Tables (one row per ...): profiles (slab of a profile), force_balance and heights (profile),
-fits (profile x model), zeta_hist (bin), zeta_summary (stage end x region), dz_stats, dz_hist,
+fits (profile x model), the per-state observables' (analysis.observe: zeta_hist, zeta_summary,
+coordination, coordination_summary, ...), dz_stats, dz_hist,
 dz_map (interval between snapshots) and runs (run). Every profile is keyed by run, source
 ("stage": a stage end, "series": a block during the wall movement), label, block, step, time
 (tau since the packing's start), time_since_move (tau since the wall began to move; NaN in a
@@ -17,10 +18,12 @@ import pandas as pd
 
 from granwall.analysis import fits as fitting
 from granwall.analysis import observables as obs
+from granwall.analysis import observe
 from granwall.analysis.readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
 from granwall.runfolder import DamagedFile
 
-TABLES = ["runs", "profiles", "force_balance", "heights", "fits", "zeta_hist", "zeta_summary",
+#: Every table, in the order written: the per-state observables' (analysis.observe) after the profiles'.
+TABLES = ["runs", "profiles", "force_balance", "heights", "fits", *observe.tables(),
           "dz_stats", "dz_hist", "dz_map", "validity", "warnings", "damaged"]
 
 
@@ -118,22 +121,23 @@ def sigma_base(prof: pd.DataFrame, setup: obs.Setup) -> float:
 
 
 def analyze_contacts(run: Run, setup: obs.Setup, c: Collector) -> None:
-    """zeta histograms and summaries at every stage end that has an atoms dump."""
-    regions, panels = obs.ZetaRegions(), c.zeta.setdefault(run.name, {})
-    for label, (_, z0, _) in c.ends.get(run.name, {}).items():
+    """Every registered per-state observable (analysis.observe.REGISTRY) at every stage end that has an
+    atoms dump, and the largest overlap there; each dump is read once for all of them."""
+    observables = [o() for o in observe.REGISTRY]
+    for o in observables:
+        o.prepare(run.name, setup, c)
+    for label, (prof, z0, _) in c.ends.get(run.name, {}).items():
         atoms_path, pairs_path = run.file(label, "atoms.dump"), run.file(label, "pairs.dump")
         if not atoms_path.exists() or not math.isfinite(z0):
             continue
         atoms = read_atoms(atoms_path)
         pairs = read_pairs(pairs_path) if pairs_path.exists() else None
         c.overlaps.setdefault(run.name, {})[label] = obs.max_overlap(atoms, pairs, setup)
-        panels[label] = {}
-        for region, zeta in obs.zeta_sets(pairs, atoms, setup, z0, regions).items():
-            hist = obs.histogram(zeta, obs.ZETA_EDGES)
-            panels[label][region] = hist
-            key = dict(run=run.name, label=label, region=region)
-            c.add("zeta_hist", [key | r for r in hist.to_dict("records")])
-            c.add("zeta_summary", key | obs.zeta_summary(zeta, regions.coulomb))
+        state = observe.State(run.name, label, setup, z0, atoms, pairs, prof)
+        for o in observables:
+            o.per_state(state, c)
+    for o in observables:
+        o.conclude(run.name, c)
 
 
 def stage_overlap(run: Run, label: str, c: Collector) -> float:

@@ -1,13 +1,16 @@
 """What every column of every analysis table means, with its unit: the report's "columns"
 sections. Units: lengths d, times tau, forces mg, stresses mg/d^2, energies mgd.
 
-``doc(table, column)`` looks in the table's own entries, then in the shared ones; ``undocumented``
+``doc(table, column)`` looks in the table's own entries (the per-state observables' from the registry,
+granwall.analysis.observe), then in the shared ones; ``undocumented``
 lists what a set of tables has and this module does not explain (a test keeps it empty).
 """
 
 from __future__ import annotations
 
 import re
+
+from granwall.analysis import observe
 
 #: One line per table: what a row is.
 TABLES = {
@@ -19,8 +22,6 @@ TABLES = {
     "profiles": "one row per horizontal slab of a profile (stage end or series block)",
     "force_balance": "one row per profile: force balance and the loads on each support",
     "heights": "one row per profile: pile height, packing fraction and the stress near the base",
-    "zeta_hist": "one row per ζ bin of a region at a stage end",
-    "zeta_summary": "one row per region and stage end: ζ statistics",
     "regions": "one row per stage end with contacts: how many contacts each ζ region holds",
     "dz_stats": "one row per interval between snapshots: statistics of the grains' vertical displacement δz",
     "dz_hist": "one row per δz bin of an interval",
@@ -202,11 +203,6 @@ OWN = {
     # heights
     ("heights", "log_z_max"): ("d", "highest grain centre (thermo v_z_max)"),
     # zeta
-    ("zeta_summary", "n"): ("", "contacts in the region"),
-    ("zeta_summary", "mean"): ("", "mean ζ"), ("zeta_summary", "median"): ("", "median ζ"),
-    ("zeta_summary", "coulomb_fraction"): ("", "fraction of contacts at the Coulomb criterion, ζ > 0.99"),
-    ("zeta_hist", "bin_lo"): ("", "ζ bin lower edge"), ("zeta_hist", "bin_hi"): ("", "ζ bin upper edge"),
-    ("zeta_hist", "density"): ("", "P(ζ): count / (contacts × bin width)"),
     ("regions", "bulk"): ("", "bulk contacts (grain-grain, both grains ≥ 2 d from the wall, middle half of the pile)"),
     ("regions", "wall"): ("", "wall contacts in the middle half of the pile"),
     ("regions", "wall_top"): ("", "wall contacts in the top 15 % of the pile"),
@@ -293,6 +289,10 @@ OWN = {
     ("downward", "height_relaxed"): ("%", "pile height change after relaxation (paper: slightly lower for "
         "|v_s| ≥ 1e-3)"),
 }
+
+# the per-state observables document their own tables and columns (analysis.observe)
+TABLES |= observe.tables()
+OWN |= observe.columns()
 
 _MARKS = re.compile(r" ⚠F\d+$")
 
