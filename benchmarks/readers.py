@@ -36,6 +36,7 @@ import pandas as pd
 
 from granwall.analysis import dumps
 from granwall.analysis import observables as obs
+from granwall.model.physics import grain_volume
 
 ATOM_COLUMNS = "id type x y z radius vx vy vz " + " ".join(f"f_side_wall[{i}]" for i in range(1, 8))
 PAIR_COLUMNS = "id1 id2 fn ftx fty ftz ft"
@@ -46,7 +47,7 @@ def synthetic_pile(n: int, seed: int = 1) -> tuple[np.ndarray, np.ndarray, float
     R (d) and the pile's top (d). Values are random but shaped like a pile's."""
     rng = np.random.default_rng(seed)
     radius = 5.0 * (n / 7500) ** (1 / 3) * 1.0
-    height = n * (np.pi / 6) / (0.6 * np.pi * radius ** 2)
+    height = n * grain_volume(1.0) / (0.6 * np.pi * radius ** 2)
     r = (radius - 0.5) * np.sqrt(rng.random(n))
     phi = 2 * np.pi * rng.random(n)
     z = 2.5 + height * rng.random(n)

@@ -50,6 +50,7 @@ sys.path.insert(0, str(ROOT))
 from granwall.deck.render import render_deck  # noqa: E402
 from granwall.execute import engine  # noqa: E402
 from granwall.model.campaign import load  # noqa: E402
+from granwall.model.physics import grain_volume  # noqa: E402
 from granwall.model.schema import Scene  # noqa: E402
 
 GOAL_IMBALANCE = 1.15
@@ -67,7 +68,7 @@ def in_flight(scene: Scene, pile_top: float, grains: int) -> tuple[int, str]:
     granwall.model.plan reckons it) spread over their fall, each moving at its free-fall speed."""
     fill, d = scene.fill, scene.particles.diameter
     r = scene.container.radius - 1.05 * d
-    batch = fill.volume_fraction * math.pi * r**2 * fill.thickness / (math.pi / 6 * d**3)
+    batch = fill.volume_fraction * math.pi * r**2 * fill.thickness / grain_volume(d)
     interval = math.sqrt(fill.entry_speed**2 + 2 * fill.thickness) - fill.entry_speed
     start = fill.height - fill.thickness  # bottom of the pour region
     fall = math.sqrt(fill.entry_speed**2 + 2 * (start - pile_top)) - fill.entry_speed

@@ -66,7 +66,7 @@ def test_provenance_is_the_runs_parameters(campaign):
     root, folder = campaign
     prov = pd.read_csv(folder / "provenance.csv").set_index("run")
     for run in runs_by_kind(root).values():
-        p, m, row = run.params, run.manifest, prov.loc[run.name]
+        p, m, row = run.params, run.manifest.model_dump(mode="json"), prov.loc[run.name]
         assert row["particles"] == p["particles"]["count"] == 200
         assert row["radius"] == p["container"]["radius"] == 3.0
         assert row["timestep"] == m["timestep"] == p["timestep"]
@@ -84,13 +84,13 @@ def test_provenance_is_the_runs_parameters(campaign):
     block = md_table(md, "what").set_index("what")["value"]
     assert block["grains N"] == "200" and block["container radius R (d)"] == "3"
     assert block["time step dt (τ)"] == f"{up.timestep:g}" and block["seed"] == str(up.params["seed"])
-    base = up.manifest["base"]
+    base = up.manifest.base
     assert block["base: layout, thickness (d)"] == f"{base['layout']}, {up.params['base']['thickness']:g}"
     assert block["base: grains placed (of requested), packing fraction"] == \
         f"{base['placed']} (of {base['requested']}), φ_base = {base['packing_fraction']:g}"
     kn = up.params["contact"]["kn"]
     assert block["contacts: model, kn, kt (mg/d)"] == f"hooke, {kn:g}, {2 / 7 * kn:g}"
-    assert block["engine"] == report_provenance.engine_version(up.manifest["versions"])
+    assert block["engine"] == report_provenance.engine_version(up.manifest.versions)
     assert "Landry" in block["paper"] and "031303 (2004)" in block["paper"]
     head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parents[1], capture_output=True,
                           text=True).stdout.strip()
@@ -229,7 +229,7 @@ def test_flagged_states_are_marked_and_warnings_shown(campaign):
     for name, row in runs.iterrows():
         if (name, row["stage"]) not in expected:
             assert "⚠" not in row["pile_height"] + row["sigma_base"]
-    warnings = [w for r in runs_by_kind(root).values() for w in r.manifest.get("warnings") or []]
+    warnings = [w for r in runs_by_kind(root).values() for w in r.manifest.warnings]
     for w in warnings:
         assert w in md
     assert "LAMMPS warning lines" in md

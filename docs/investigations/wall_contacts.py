@@ -110,7 +110,7 @@ def compaction(run: Path, out: Path, factors: list[float], ramp: float, hold: fl
         atoms = read_atoms(folder / "after.atoms.dump")
         weight = factor * setup.grain_mass * int((atoms["type"] == 1).sum())
         rows += wall_rows(atoms, setup, f"g x {factor:g}", weight)
-    packing = run.parent / r.manifest["packing"]
+    packing = run.parent / r.packing
     atoms = read_atoms(packing / sorted(p.name for p in packing.glob("*.atoms.dump"))[-1])
     rows += wall_rows(atoms, setup, "original packing (its dump)", setup.grain_mass * int((atoms["type"] == 1).sum()))
     return pd.DataFrame(rows)

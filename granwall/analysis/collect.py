@@ -49,21 +49,21 @@ class Collector:
 def stage_travel(run: Run, label: str) -> float:
     """Wall displacement Delta z (d) at the end of stage ``label``, as the run's manifest
     recorded it (the deck's own wall_dz); 0 for a packing run's stages."""
-    stage = run.stage(label) or {}
-    return float(stage.get("travel", 0.0)) if run.kind == "motion" else 0.0
+    stage = run.stage(label)
+    return float(stage.travel) if stage is not None and run.is_motion else 0.0
 
 
 def move_start(run: Run) -> int | None:
     """Step at which the first wall movement began (manifest), None for a packing run."""
-    stage = next((s for s in run.stages if s.get("kind") == "move_wall"), None)
-    return None if stage is None or run.kind != "motion" else int(stage["begin_step"])
+    stage = next((s for s in run.stages if s.kind == "move_wall"), None)
+    return None if stage is None or not run.is_motion else int(stage.begin_step)
 
 
 def paper_model(run: Run) -> str | None:
     """The fit the paper uses for this run's profiles: Vanel-Clement, eq. (2), for the original
     packing (Sec. III, Fig. 5a), Janssen, eq. (1), after upward wall motion (Figs. 5, 6); none for
     a downward move (Fig. 7 shows no fit)."""
-    if run.kind != "motion":
+    if not run.is_motion:
         return "vanel_clement"
     return "janssen" if (run.wall_velocity or 0.0) > 0 else None
 
@@ -97,7 +97,7 @@ def analyze_profiles(run: Run, setup: obs.Setup, c: Collector) -> None:
         c.add("profiles", [key | r for r in prof.to_dict("records")])
         thermo = thermo_at(run.log, step)
         c.add("force_balance", key | obs.closure(prof, setup, z0) | obs.loads(prof, setup, thermo))
-        heights = dict(pile_height=z0, packing_fraction=phi, sigma_base=sigma_base(prof, setup),
+        heights = dict(pile_height=z0, packing_fraction=phi, sigma_base=obs.sigma_base(prof, setup),
                        log_z_max=float(thermo.get("v_z_max", math.nan)), **obs.near_base_stress(prof, setup))
         c.add("heights", key | heights)
         fitted = obs.fit_profile(prof, setup, z0, phi) if math.isfinite(z0) else {}
@@ -110,14 +110,6 @@ def analyze_profiles(run: Run, setup: obs.Setup, c: Collector) -> None:
             balance = c.rows["force_balance"][-1]
             c.series.append(dict(run=run.name, wall_velocity=run.wall_velocity, travel=travel, time_since_move=since,
                                  base_fraction=balance["base_fraction"], **heights))
-
-
-def sigma_base(prof: pd.DataFrame, setup: obs.Setup) -> float:
-    """Mean sigma_zz (mg/d^2) over the 5 d from 1 d above the base top: the saturation stress."""
-    try:
-        return obs.fits.saturation_stress_estimate(prof["z"], prof["sigma_zz"], setup.base_top + 1.0)
-    except ValueError:
-        return math.nan
 
 
 def analyze_contacts(run: Run, setup: obs.Setup, c: Collector) -> None:
@@ -142,7 +134,7 @@ def analyze_contacts(run: Run, setup: obs.Setup, c: Collector) -> None:
 
 def stage_overlap(run: Run, label: str, c: Collector) -> float:
     """Largest overlap (d) of a stage-end state: the log's overlap_end, else the dumps'."""
-    value = (run.stage(label) or {}).get("overlap_end")
+    value = getattr(run.stage(label), "overlap_end", None)
     if value is None:
         value = c.overlaps.get(run.name, {}).get(label, math.nan)
     return float(value)
@@ -151,16 +143,16 @@ def stage_overlap(run: Run, label: str, c: Collector) -> float:
 def analyze_validity(run: Run, setup: obs.Setup, c: Collector) -> None:
     """Validity flags (observables.validity_flags) of every stage-end profile; the run's own
     log flags (manifest ``flags``: incomplete base, grains under it, ...) join each of them."""
-    log_flags = list(run.manifest.get("flags") or [])
+    log_flags = list(run.manifest.flags)
     for label, (_, z0, fitted) in c.ends.get(run.name, {}).items():
         match = lambda r: r["run"] == run.name and r["label"] == label and r["source"] == "stage"  # noqa: E731
         balance = next((r for r in c.rows["force_balance"] if match(r)), {})
         heights = next((r for r in c.rows["heights"] if match(r)), {})
         overlap = stage_overlap(run, label, c)
         flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags)
-        state = run.stage(label) or {}
-        if state.get("quiescent") is False:
-            ke, limit = state.get("ke_pp"), state.get("threshold")
+        state = run.stage(label)
+        if state is not None and state.quiescent is False:
+            ke, limit = getattr(state, "ke_pp", None), getattr(state, "threshold", None)
             flags.append(f"{label} not quiescent: E_k = {ke if ke is not None else math.nan:.3g} mgd per grain > "
                          f"the threshold {limit if limit is not None else math.nan:.3g} mgd")
         c.add("validity", dict(run=run.name, label=label, max_overlap=overlap, n_flags=len(flags),
@@ -170,8 +162,8 @@ def analyze_validity(run: Run, setup: obs.Setup, c: Collector) -> None:
 def snapshot_chain(run: Run, runs: dict[str, Run]) -> list[tuple[str, Path]]:
     """(label, atoms dump) at each stage boundary; a motion run starts at its packing's last stage."""
     chain = []
-    parent = runs.get(run.manifest.get("packing") or "")
-    if run.kind == "motion" and parent is not None:
+    parent = runs.get(run.packing or "")
+    if run.is_motion and parent is not None:
         chain += [(f"{parent.name}:{lb}", parent.file(lb, "atoms.dump")) for lb in parent.labels()[-1:]]
     chain += [(lb, run.file(lb, "atoms.dump")) for lb in run.labels()]
     return [(lb, p) for lb, p in chain if p.exists()]
@@ -201,7 +193,7 @@ def analyze_motion(run: Run, runs: dict[str, Run], setup: obs.Setup, c: Collecto
 
 def run_row(run: Run, c: Collector) -> dict:
     """Row of the runs table: wall velocity, fits, kappa, closure and zeta means at the last stage."""
-    row = dict(run=run.name, kind=run.kind, status=run.status, packing=run.manifest.get("packing"),
+    row = dict(run=run.name, kind=run.kind, status=run.status, packing=run.packing,
                wall_velocity=run.wall_velocity, move_time=run.move_time,
                stop_time=None if run.move_spec is None else run.move_spec.stop_time)
     ends = c.ends.get(run.name, {})
@@ -233,29 +225,29 @@ def run_row(run: Run, c: Collector) -> dict:
     validity = next((v for v in c.rows["validity"] if v["run"] == run.name and v["label"] == label), None)
     if validity:
         row.update(max_overlap=validity["max_overlap"], flags=validity["flags"], n_flags=validity["n_flags"])
-    base = run.manifest.get("base") or {}
+    base = run.manifest.base or {}
     row.update(base_requested=base.get("requested"), base_placed=base.get("placed"),
-               warnings=len(run.manifest.get("warnings") or []))
+               warnings=len(run.manifest.warnings))
     for s in c.rows["zeta_summary"]:
         if s["run"] == run.name and s["label"] == label:
             row[f"zeta_{s['region']}"] = s["mean"]
             row[f"coulomb_{s['region']}"] = s["coulomb_fraction"]
-    state = run.stage(label) or {}
-    row.update(quiescent=state.get("quiescent"), ke_pp=state.get("ke_pp"))
+    state = run.stage(label)
+    row.update(quiescent=getattr(state, "quiescent", None), ke_pp=getattr(state, "ke_pp", None))
     return row
 
 
 def collect(runs: dict[str, Run]) -> Collector:
     """Tables of every run; packing runs first (motion runs refer to them); not-done runs listed only."""
     c = Collector()
-    for run in sorted(runs.values(), key=lambda r: (r.kind != "packing", r.name)):
-        if run.status == "done" and run.params:
+    for run in sorted(runs.values(), key=lambda r: (r.is_motion, r.name)):
+        if run.status == "done" and run.scene is not None:
             setup = c.setups[run.name] = obs.Setup.from_run(run)
             for step in (analyze_profiles, analyze_contacts, analyze_validity):
                 _guarded(c, run, step, run, setup, c)
             _guarded(c, run, analyze_motion, run, runs, setup, c)
         c.add("runs", run_row(run, c))
-        c.add("warnings", [dict(run=run.name, warning=w) for w in run.manifest.get("warnings") or []])
+        c.add("warnings", [dict(run=run.name, warning=w) for w in (run.manifest.warnings if run.manifest else [])])
     return c
 
 

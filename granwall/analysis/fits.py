@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import curve_fit
 
-#: Density (m/d^3) of a grain of diameter d = 1 and mass m = 1: 1 / (pi/6).
-GRAIN_DENSITY = 6.0 / math.pi
+from granwall.model.schema import GRAIN_DENSITY  # noqa: F401 - m/d^3 of a grain of d = 1, m = 1; re-exported
+
 #: Fewest profile points a fit accepts.
 MIN_POINTS = 3
 #: Starting values of a, as fractions of the deepest fitted depth (Vanel-Clement multi-start).

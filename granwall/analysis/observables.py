@@ -14,31 +14,34 @@ import numpy as np
 import pandas as pd
 
 from granwall.analysis import fits
+from granwall.model.physics import grain_volume
+from granwall.model.schema import Scene
 
-GRAIN_VOLUME_FACTOR = math.pi / 6.0  # volume of a sphere of diameter d, in d^3
+#: The scene's defaults (the paper's values): Setup's, for observables computed on hand-made data.
+_PAPER = Scene()
 
 
 @dataclass(frozen=True)
 class Setup:
     """What the observables need of a scene: radius R, slab dz, base top (d), grain mass (m),
-    diameter (d), friction coefficients, mobile grain count and g (d/tau^2)."""
+    diameter (d), friction coefficients, mobile grain count and g (d/tau^2). A run's comes from its
+    validated Scene (from_run); the defaults are the Scene's own, g = 1 is lj units' gravity."""
 
     radius: float
-    slab: float = 1.0
-    base_top: float = 2.0
-    grain_mass: float = 1.0
-    diameter: float = 1.0
-    mu: float = 0.5
-    mu_wall: float = 0.5
+    slab: float = _PAPER.observe.profiles.slab
+    base_top: float = _PAPER.base.thickness
+    grain_mass: float = _PAPER.particles.mass
+    diameter: float = _PAPER.particles.diameter
+    mu: float = _PAPER.contact.mu
+    mu_wall: float = _PAPER.contact.mu_wall
     n_mobile: int | None = None
     g: float = 1.0
 
     @classmethod
     def from_run(cls, run) -> "Setup":
         """The Setup of a granwall.analysis.readers.Run."""
-        count = run.params.get("particles", {}).get("count")
         return cls(run.radius, run.slab, run.base_top, run.grain_mass, run.diameter, run.mu,
-                   run.mu_wall, None if count is None else int(count))
+                   run.mu_wall, run.scene.particles.count)
 
     @property
     def area(self) -> float:
@@ -48,7 +51,7 @@ class Setup:
     @property
     def grain_density(self) -> float:
         """Material density (m/d^3)."""
-        return self.grain_mass / (GRAIN_VOLUME_FACTOR * self.diameter**3)
+        return self.grain_mass / grain_volume(self.diameter)
 
     @property
     def weight(self) -> float:
@@ -74,7 +77,7 @@ def stress_profile(table: pd.DataFrame, setup: Setup) -> pd.DataFrame:
     szz = table["szz"].to_numpy(float)
     above_n = np.cumsum(count[::-1])[::-1] - count / 2.0
     above_w = np.cumsum(wall[::-1])[::-1] - wall / 2.0
-    grain = GRAIN_VOLUME_FACTOR * setup.diameter**3
+    grain = grain_volume(setup.diameter)
     return pd.DataFrame({
         "slab": slab, "z": (slab - 0.5) * dz, "count": count,
         "sigma_zz": -szz / (setup.area * dz), "wall_fz": wall,
@@ -205,6 +208,20 @@ def undetermined(fit) -> bool:
     return not (math.isfinite(value) and math.isfinite(err) and err <= abs(value))
 
 
+#: The saturation stress sigma_base is averaged from this far (d) above the base top (the first layer on the
+#: rough base carries its bumps' stress), over fits.saturation_stress_estimate's window.
+SATURATION_ABOVE_BASE = 1.0
+
+
+def sigma_base(profile: pd.DataFrame, setup: Setup) -> float:
+    """Saturation stress (mg/d^2): mean sigma_zz over the 5 d from SATURATION_ABOVE_BASE above the base top;
+    NaN where the profile has no such slabs."""
+    try:
+        return fits.saturation_stress_estimate(profile["z"], profile["sigma_zz"], setup.base_top + SATURATION_ABOVE_BASE)
+    except ValueError:
+        return math.nan
+
+
 # ---- Pile height, packing fraction and fits -----------------------------------------------------
 
 def pile_height(profile: pd.DataFrame, setup: Setup) -> float:
@@ -249,6 +266,11 @@ def fit_profile(profile: pd.DataFrame, setup: Setup, z0: float, phi: float,
 
 # ---- zeta = Ft / (mu Fn) ------------------------------------------------------------------------
 
+#: zeta above which a contact counts as sliding, at the Coulomb criterion Ft = mu Fn: just under 1, so that
+#: the round-off of the dumped forces (and the wall's tangential spring at its cap) still counts as sliding.
+COULOMB_ZETA = 0.99
+
+
 @dataclass(frozen=True)
 class ZetaRegions:
     """Where zeta is sampled. Heights are fractions f = (z - base top)/(z0 - base top) of the pile:
@@ -258,7 +280,7 @@ class ZetaRegions:
     wall_margin: float = 2.0
     middle: tuple = (0.25, 0.75)
     top: tuple = (0.85, 1.01)
-    coulomb: float = 0.99
+    coulomb: float = COULOMB_ZETA
 
 
 def _height_fraction(z, setup: Setup, z0: float):
@@ -321,7 +343,7 @@ def zeta_sets(pairs, atoms, setup: Setup, z0: float, regions: ZetaRegions = Zeta
             "wall_top": wall_zeta(atoms, setup, z0, regions.top)}
 
 
-def zeta_summary(zeta: np.ndarray, coulomb: float = 0.99) -> dict:
+def zeta_summary(zeta: np.ndarray, coulomb: float = COULOMB_ZETA) -> dict:
     """n, mean, median of zeta and the fraction at the Coulomb criterion (zeta > ``coulomb``)."""
     zeta = np.asarray(zeta, float)
     if zeta.size == 0:
@@ -388,8 +410,13 @@ def dz_map(disp: pd.DataFrame, radius: float, z_range: tuple, dr: float = 0.5, d
                          "n": n.ravel().astype(int), "mean_dz": mean.ravel()})
 
 
-def dz_cuts(setup: Setup, z0: float, bottom: float = 10.0, top: float = 16.0) -> tuple:
-    """(z_min, z_max) (d) of the dz analysis: the paper's bottom 10 d and top ~16 d excluded,
+#: The dz analysis leaves out the grains starting in the bottom DZ_BOTTOM d (pinned by the base) and the top
+#: DZ_TOP d (the free surface), as the paper's Figs. 8-9 do (z >= 10 d; the top ~16 d not imaged).
+DZ_BOTTOM, DZ_TOP = 10.0, 16.0
+
+
+def dz_cuts(setup: Setup, z0: float, bottom: float = DZ_BOTTOM, top: float = DZ_TOP) -> tuple:
+    """(z_min, z_max) (d) of the dz analysis: the bottom ``bottom`` d and top ``top`` d excluded,
     each shrunk to a quarter of the pile above the base for small piles."""
     height = z0 - setup.base_top
     return (min(bottom, setup.base_top + height / 4.0), z0 - min(top, height / 4.0))

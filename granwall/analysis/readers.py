@@ -10,7 +10,6 @@ too, so the log holds totals (see "A trap in reading totals" in the LAMMPS notes
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -21,8 +20,9 @@ import pandas as pd
 from granwall.analysis.dumps import (WALL_COLUMNS, Snapshot, box_lower_corner, read_atoms,  # noqa: F401 - re-exported
                                      read_pairs, read_snapshot)
 from granwall.deck import liggghts
-from granwall.model.schema import MoveWall
-from granwall.runfolder import DamagedFile, Outdir, RunFolder
+from granwall.model.schema import MoveWall, ProfilesObs, Scene
+from granwall.runfolder import DamagedFile, Manifest, Outdir, RunFolder
+from granwall.runfolder.manifest import StageResult
 from granwall.runfolder.files import LOG
 from granwall.runfolder.outdir import ANALYSIS  # noqa: F401 - the analysis folder, re-exported
 
@@ -30,105 +30,108 @@ from granwall.runfolder.outdir import ANALYSIS  # noqa: F401 - the analysis fold
 
 @dataclass
 class Run:
-    """What the analysis reads of one run folder: its manifest (validated by RunFolder, here as
-    a plain dict), its parameters (the resolved Scene as a dict) and its outputs, each checked
-    against the manifest's record before it is read. A damaged folder has status 'damaged: ...'."""
+    """What the analysis reads of one run folder: its manifest and its scene as RunFolder validated
+    them (granwall.runfolder.Manifest, granwall.model.schema.Scene: every default is theirs), params.json
+    as written (for the provenance table) and its outputs, each checked against the manifest's record
+    before it is read. A damaged folder has no manifest nor scene, and status 'damaged: ...'."""
 
     path: Path
-    manifest: dict
-    params: dict
+    manifest: Manifest | None
+    scene: Scene | None
+    params: dict = field(default_factory=dict)
     folder: RunFolder | None = None
+    damage: str | None = None
     _checked: dict = field(default_factory=dict, repr=False)
 
     @property
     def name(self) -> str:
-        return self.manifest.get("name") or self.path.name
+        return self.manifest.name if self.manifest is not None else self.path.name
 
     @property
     def kind(self) -> str:
-        return self.manifest.get("kind", "packing")
+        """"packing" (a pour and settle) or "motion" (a wall movement from a packing), as the manifest says."""
+        return self.manifest.kind if self.manifest is not None else "packing"
+
+    @property
+    def is_motion(self) -> bool:
+        """A wall-movement run (its packing is ``packing``); else a packing run."""
+        return self.kind == "motion"
+
+    @property
+    def packing(self) -> str | None:
+        """A motion run's packing run (folder name); None for a packing run."""
+        return self.manifest.packing if self.manifest is not None else None
 
     @property
     def status(self) -> str:
-        return self.manifest.get("status", "unknown")
+        return self.manifest.status if self.manifest is not None else self.damage
 
     @property
-    def stages(self) -> list[dict]:
-        return list(self.manifest.get("stages") or [])
+    def stages(self) -> list[StageResult]:
+        return list(self.manifest.stages) if self.manifest is not None else []
 
     @property
     def timestep(self) -> float:
         """Integration step dt (tau)."""
-        return float(self.manifest.get("timestep") or self.params.get("timestep", 1e-4))
+        return self.manifest.timestep
 
     @property
     def radius(self) -> float:
         """Side wall radius R (d)."""
-        return float(self.params["container"]["radius"])
+        return self.scene.container.radius
 
     @property
     def base_top(self) -> float:
         """Top of the frozen rough base (d)."""
-        return float(self.params.get("base", {}).get("thickness", 2.0))
+        return self.scene.base.thickness
 
     @property
     def grain_mass(self) -> float:
-        """Mass of one grain (m): density (m/d^3) x pi/6 d^3."""
-        p = self.params.get("particles", {})
-        diameter = float(p.get("diameter", 1.0))
-        return float(p.get("density", 6.0 / math.pi)) * math.pi / 6.0 * diameter**3
+        """Mass of one grain (m)."""
+        return self.scene.particles.mass
 
     @property
     def diameter(self) -> float:
-        return float(self.params.get("particles", {}).get("diameter", 1.0))
+        return self.scene.particles.diameter
 
     @property
     def mu(self) -> float:
-        return float(self.params.get("contact", {}).get("mu", 0.5))
+        return self.scene.contact.mu
 
     @property
     def mu_wall(self) -> float:
-        return float(self.params.get("contact", {}).get("mu_wall", 0.5))
+        return self.scene.contact.mu_wall
 
     @property
     def slab(self) -> float:
         """Profile slab thickness dz (d)."""
-        return float(((self.params.get("observe") or {}).get("profiles") or {}).get("slab", 1.0))
+        return (self.scene.observe.profiles or ProfilesObs()).slab
 
     @property
-    def move(self) -> dict | None:
-        """The first move_wall stage of the protocol (wall_velocity in d/tau, time in tau); None for a
-        packing run (its params hold the whole scene, but its wall never moved)."""
-        if self.kind != "motion":
+    def move_spec(self) -> MoveWall | None:
+        """The first move_wall stage of the protocol; None for a packing run (its scene holds the whole
+        protocol, but its wall never moved)."""
+        if not self.is_motion:
             return None
-        return next((s for s in self.params.get("protocol", []) if s.get("stage") == "move_wall"), None)
+        return next((s for s in self.scene.protocol if isinstance(s, MoveWall)), None)
 
     @property
     def wall_velocity(self) -> float | None:
         """Wall velocity v_s (d/tau) of the first move_wall stage; None for a packing run."""
-        return None if self.move is None else float(self.move["wall_velocity"])
+        return None if self.move_spec is None else float(self.move_spec.wall_velocity)
 
     @property
     def move_time(self) -> float | None:
         """Duration t_s (tau) of the first wall movement."""
-        m = self.move
-        if m is None:
-            return None
-        return float(m["time"]) if m.get("time") else float(m["distance"]) / abs(float(m["wall_velocity"]))
-
-    @cached_property
-    def move_spec(self) -> MoveWall | None:
-        """The first move_wall stage, validated; None for a packing run."""
-        m = self.move
-        return None if m is None else MoveWall.model_validate({k: v for k, v in m.items() if v is not None})
+        return None if self.move_spec is None else float(self.move_spec.duration)
 
     def wall_displacement(self, t: float) -> float:
         """Side-wall displacement (d) a time t (tau) after the first movement began (its
         deceleration included, move_wall.stop_time); 0 for a packing run."""
         return 0.0 if self.move_spec is None else self.move_spec.displacement(t)
 
-    def stage(self, label: str) -> dict | None:
-        return next((s for s in self.stages if s.get("label") == label), None)
+    def stage(self, label: str) -> StageResult | None:
+        return self.manifest.stage(label) if self.manifest is not None else None
 
     def file(self, label: str, kind: str) -> Path:
         """``<label>.<kind>`` in the run folder (kind: profile.dat, pairs.dump, atoms.dump, series.dat),
@@ -137,21 +140,17 @@ class Run:
         does not exist."""
         name = f"{label}.{kind}"
         if name not in self._checked:
-            recorded = name in (self.manifest.get("outputs") or {})
+            recorded = name in self.manifest.outputs
             if self.folder is not None and (recorded or (self.path / name).exists()):
-                self.folder.output(name, self._typed)
+                self.folder.output(name, self.manifest)
             self._checked[name] = True
         return self.path / name
-
-    @cached_property
-    def _typed(self):
-        return self.folder.manifest()
 
     def labels(self) -> list[str]:
         """Stage labels (in order) that have a profile or atoms dump at their end."""
         out = []
         for s in self.stages:
-            label = s.get("label")
+            label = s.label
             if label and (self.file(label, "profile.dat").exists() or self.file(label, "atoms.dump").exists()):
                 out.append(label)
         return out
@@ -159,7 +158,7 @@ class Run:
     @property
     def profile_slabs(self) -> int | None:
         """Slabs per profile block, as the manifest says the deck writes them."""
-        return self.manifest.get("profile_slabs")
+        return self.manifest.profile_slabs
 
     @cached_property
     def log(self) -> pd.DataFrame:
@@ -181,11 +180,10 @@ def load_run(path: Path) -> Run:
     Run with status 'damaged: <file>: <reason>' and no parameters."""
     folder = RunFolder(path)
     try:
-        manifest = folder.manifest().model_dump(mode="json")
-        folder.params()
+        manifest, scene = folder.manifest(), folder.params()
     except DamagedFile as exc:
-        return Run(folder.path, {"name": folder.name, "status": str(exc)}, {}, None)
-    return Run(folder.path, manifest, folder.raw_params(), folder)
+        return Run(folder.path, None, None, damage=str(exc))
+    return Run(folder.path, manifest, scene, folder.raw_params(), folder)
 
 
 def discover_runs(outdir: Path) -> list[Run]:

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from granwall.model.physics import grain_volume
+
 SPACING = 1.15  # lattice spacing a (d): a - 2 JITTER_XY >= d, and (a + 2 JITTER_XY) sqrt 2 < 2 d: no hole
 JITTER_XY = 0.07  # largest horizontal offset (d)
 JITTER_Z = 0.2  # largest downward offset (d)
@@ -152,7 +154,7 @@ def lattice_base(radius: float, thickness: float, wall_gap: float, seed: int,
             top_layer = np.asarray(layer)
     positions = np.asarray(placed)
     volume = math.pi * (radius - wall_gap) ** 2 * thickness
-    fraction = len(positions) * math.pi / 6.0 * diameter**3 / volume
+    fraction = len(positions) * grain_volume(diameter) / volume
     hole = largest_hole(top_layer, ring_r, diameter)
     return BaseLayout(positions, tuple(heights), fraction, hole)
 
@@ -168,7 +170,7 @@ def random_count(radius: float, thickness: float, wall_gap: float, packing_fract
                  diameter: float = 1.0) -> int:
     """Grains of a random base: packing_fraction of pi (R - wall_gap)^2 thickness, at least 1."""
     volume = math.pi * (radius - wall_gap) ** 2 * thickness
-    return max(1, int(packing_fraction * volume / (math.pi / 6.0 * diameter**3)))
+    return max(1, int(packing_fraction * volume / grain_volume(diameter)))
 
 
 def base_geometry(scene) -> dict:
@@ -178,7 +180,7 @@ def base_geometry(scene) -> dict:
     Raises ValueError (check_closed) for a lattice a grain could fall through."""
     b, d, radius = scene.base, scene.particles.diameter, scene.container.radius
     out = {"base_radius": radius - d / 2 - b.wall_gap, "base_lo": d / 2, "base_hi": b.thickness - d / 2,
-           "base_volume": math.pi * (radius - b.wall_gap) ** 2 * b.thickness, "grain_volume": math.pi / 6 * d**3}
+           "base_volume": math.pi * (radius - b.wall_gap) ** 2 * b.thickness, "grain_volume": grain_volume(d)}
     if b.layout == "random":
         return out | {"base_count": random_count(radius, b.thickness, b.wall_gap, b.fraction, d)}
     grains = lattice_base(radius, b.thickness, b.wall_gap, scene.seed, d)

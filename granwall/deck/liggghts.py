@@ -20,6 +20,7 @@ primitive with ``shear z v_s``), no ``fix pour`` (``insert/rate/region``) and no
 from __future__ import annotations
 
 from granwall import __version__
+from granwall.model.physics import grain_volume
 from granwall.model.schema import Contact, Scene
 
 #: material types: mobile grains, frozen base grains, walls
@@ -116,7 +117,7 @@ def pour_context(scene: Scene, geo: dict) -> dict:
     fall = -v0 + math.sqrt(v0 * v0 + 2.0 * height)  # tau, g = 1
     every = steps(fall, scene.timestep)
     volume = math.pi * geo["pour_radius"] ** 2 * height
-    per = max(1, int(fill.volume_fraction * volume / (math.pi / 6 * scene.particles.diameter ** 3)))
+    per = max(1, int(fill.volume_fraction * volume / grain_volume(scene.particles.diameter)))
     return {"every": every, "per_insertion": per, "rate": per / (every * scene.timestep),
             "seeds": prime_seeds(scene.seed)}
 

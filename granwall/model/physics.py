@@ -71,8 +71,14 @@ class ContactTimes:
         return "tangential" if self.omega_t > self.omega_0 else "normal"
 
 
+def grain_volume(diameter: float) -> float:
+    """Volume (d^3) of a sphere of ``diameter`` (d): pi/6 d^3."""
+    return math.pi / 6.0 * diameter**3
+
+
 def particle_mass(diameter: float, density: float) -> float:
-    """Mass (m) of a sphere of ``diameter`` (d) and material ``density`` (m/d^3)."""
+    """Mass (m) of a sphere of ``diameter`` (d) and material ``density`` (m/d^3): density x grain_volume,
+    multiplied in this order (density x pi first) so that the default density 6/pi gives m = 1 exactly."""
     return density * math.pi / 6.0 * diameter**3
 
 

@@ -46,7 +46,7 @@ def insertions(scene: Scene, fill: Fill) -> tuple[float, float]:
     its region, and the fall through the region."""
     d = scene.particles.diameter
     r = scene.container.radius - 1.05 * d  # fix pour keeps whole grains inside its region
-    per_insertion = fill.volume_fraction * math.pi * r**2 * fill.thickness / (math.pi / 6 * d**3)
+    per_insertion = fill.volume_fraction * math.pi * r**2 * fill.thickness / physics.grain_volume(d)
     v0 = fill.entry_speed
     return per_insertion, math.sqrt(v0**2 + 2 * fill.thickness) - v0
 

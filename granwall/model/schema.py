@@ -394,7 +394,7 @@ def _check_geometry(scene: Scene) -> None:
     if not _has_fill(scene):
         return
     fill = scene.fill
-    grain_volume = math.pi / 6 * d**3 * scene.particles.count
+    grain_volume = physics.grain_volume(d) * scene.particles.count
     pile = grain_volume / (RANDOM_CLOSE_PACKING * math.pi * (radius - d / 2) ** 2)
     room = fill.height - fill.thickness - scene.base.thickness
     if pile >= room:

@@ -128,9 +128,11 @@ def _draw_fit(ax, fit, colour) -> None:
 
 #: The paper's Fig. 6 points it gives in numbers (Sec. III): |v_s| (d/tau) -> kappa; l/R = 1/(2 kappa mu_w).
 PAPER_KAPPA = {0.1: 0.44, 5e-4: 0.63}
+#: The paper's wall friction mu_w, which turns its kappa = R / (2 mu_w l) into l/R.
+PAPER_MU_WALL = 0.5
 
 
-def kappa_plot(rows: list[dict], stem: Path, mu_wall: float = 0.5) -> list[Path]:
+def kappa_plot(rows: list[dict], stem: Path) -> list[Path]:
     """Fig. 6: the scaled Janssen length l/R and kappa against |v_s| (d/tau), up (+z) and down (-z)
     moves, with standard errors; the paper's two quoted values (R = 10 d) as open squares.
     rows: {wall_velocity, janssen_length, janssen_length_stderr, kappa, kappa_stderr, radius}."""
@@ -147,7 +149,7 @@ def kappa_plot(rows: list[dict], stem: Path, mu_wall: float = 0.5) -> list[Path]
         a2.errorbar(v, [r["kappa"] for r in sel], yerr=[r.get("kappa_stderr", np.nan) for r in sel], fmt=marker,
                     capsize=2, label=name)
     v_paper, k_paper = list(PAPER_KAPPA), np.array(list(PAPER_KAPPA.values()))
-    a1.plot(v_paper, 1.0 / (2.0 * k_paper * mu_wall), "s", mfc="none", color="k", label="paper (R = 10 d)")
+    a1.plot(v_paper, 1.0 / (2.0 * k_paper * PAPER_MU_WALL), "s", mfc="none", color="k", label="paper (R = 10 d)")
     a2.plot(v_paper, k_paper, "s", mfc="none", color="k", label="paper (R = 10 d)")
     a1.set_ylabel(r"$l / R$")
     a2.set_ylabel(r"$\kappa = R / 2\mu_w l$")

@@ -15,6 +15,7 @@ import re
 import pandas as pd
 
 from granwall.analysis import fits, propagation
+from granwall.model.schema import GRAIN_DENSITY
 from granwall.report.captions import PAPER  # noqa: F401 - the report reads it here
 
 #: Below this |v_s| (d/tau) a run belongs with the paper's slow figures (3, 9), else with 2, 8.
@@ -134,7 +135,7 @@ def upward(frames: dict, flagged: dict) -> pd.DataFrame:
         row["sigma_orig"] = marked(orig.get("sigma_base"), okey, flagged)
         if len(series):
             low = series.loc[series["sigma_base"].idxmin()]
-            rho_g = fits.bulk_weight_density(low["packing_fraction"], prov.get(name, {}).get("density", 6 / math.pi))
+            rho_g = fits.bulk_weight_density(low["packing_fraction"], prov.get(name, {}).get("density", GRAIN_DENSITY))
             radius = prov.get(name, {}).get("radius", math.nan)
             row.update(sigma_min=num(low["sigma_base"]), travel_at_min=num(low["travel"], 3),
                        **{"sigma_min/(rho g R)": num(low["sigma_base"] / (rho_g * radius), 3)},

@@ -87,12 +87,17 @@ def stages_run(manifest: dict) -> str:
     return "; ".join(parts)
 
 
+def record(run) -> dict:
+    """The run's manifest as manifest.json holds it (empty for a damaged run)."""
+    return run.manifest.model_dump(mode="json") if run.manifest is not None else {}
+
+
 def run_provenance(run, runs: dict) -> dict:
     """One row: the run's parameters (params.json), its base as built (the manifest's ``base``, else
     its packing's), engine and granwall versions (the manifest's ``versions``)."""
-    p, m = run.params or {}, run.manifest
-    parent = runs.get(m.get("packing") or "")
-    base = m.get("base") or (parent.manifest.get("base") if parent is not None else None) or {}
+    p, m = run.params or {}, record(run)  # the records as written: a damaged run's are empty
+    parent = runs.get(run.packing or "")
+    base = m.get("base") or (parent.manifest.base if parent is not None and parent.manifest else None) or {}
     grains, container = p.get("particles") or {}, p.get("container") or {}
     contact, layout = p.get("contact") or {}, p.get("base") or {}
     kn, kt = contact.get("kn"), contact.get("kt")
@@ -116,7 +121,7 @@ def run_provenance(run, runs: dict) -> dict:
 
 def provenance(runs: dict) -> pd.DataFrame:
     """The provenance table: one row per run (run_provenance), packings first."""
-    order = sorted(runs.values(), key=lambda r: (r.kind != "packing", r.name))
+    order = sorted(runs.values(), key=lambda r: (r.is_motion, r.name))
     return pd.DataFrame([run_provenance(r, runs) for r in order])
 
 

@@ -55,10 +55,8 @@ def state_physics(run, label: str, model: str) -> dict:
         out |= {"sat_stress": fit.saturation_stress, "kappa": fit.kappa, "janssen_l": fit.params["janssen_length"],
                 "janssen_l_stderr": fit.stderr["janssen_length"], "fit_rms": fit.rms,
                 "fit_ok": bool(fit.stderr["janssen_length"] < 0.5 * fit.params["janssen_length"])}
-    try:
-        out["sigma_base"] = obs.fits.saturation_stress_estimate(prof["z"], prof["sigma_zz"], setup.base_top + 1.0)
-    except ValueError:
-        pass
+    if math.isfinite(saturation := obs.sigma_base(prof, setup)):
+        out["sigma_base"] = saturation
     atoms_path, pairs_path = run.file(label, "atoms.dump"), run.file(label, "pairs.dump")
     if atoms_path.exists():
         atoms = read_atoms(atoms_path)
@@ -66,8 +64,8 @@ def state_physics(run, label: str, model: str) -> dict:
         if pairs_path.exists():
             ov = overlaps(atoms, read_pairs(pairs_path))
             out["max_overlap"] = float(ov.max()) if ov.size else math.nan
-    stage = run.stage(label) or {}
-    out |= {"quiescent": stage.get("quiescent"), "ke_pp": stage.get("ke_pp")}
+    stage = run.stage(label)
+    out |= {"quiescent": getattr(stage, "quiescent", None), "ke_pp": getattr(stage, "ke_pp", None)}
     return out
 
 
@@ -77,13 +75,13 @@ def run_cost(runs) -> dict:
     machine does not change it) and M atom-steps/s (all stages together)."""
     loop = cpu = wall = msteps = steps = 0.0
     for run in runs:
-        share = int(run.manifest.get("mpi_ranks") or 1) * int(run.manifest.get("omp_threads") or 1)
+        share = int(run.manifest.mpi_ranks or 1) * int(run.manifest.omp_threads or 1)
         for s in run.stages:
-            t = float(s.get("loop_seconds") or 0.0)
+            t = float(s.loop_seconds or 0.0)
             loop, cpu = loop + t, cpu + t * share
-            msteps += t * float(s.get("matom_steps_per_s") or 0.0)
-            steps += (s.get("end_step") or 0) - (s.get("begin_step") or 0)
-        wall += float(run.manifest.get("wall_seconds") or 0.0)
+            msteps += t * float(s.matom_steps_per_s or 0.0)
+            steps += (s.end_step or 0) - (s.begin_step or 0)
+        wall += float(run.manifest.wall_seconds or 0.0)
     return {"cpu_seconds": cpu, "loop_seconds": loop, "wall_seconds": wall, "steps": int(steps),
             "matom_steps": msteps, "matom_steps_per_s": msteps / loop if loop else math.nan}
 
@@ -98,14 +96,14 @@ def measure(folder: Path, names: tuple[str, str] | None = None) -> dict:
         runs = [load_run(folder / n) for n in names if (folder / n / "manifest.json").exists()]
     else:
         runs = discover_runs(folder) if folder.exists() else []
-    packing = next((r for r in runs if r.kind == "packing"), None)
-    motion = next((r for r in runs if r.kind == "motion"), None)
+    packing = next((r for r in runs if not r.is_motion), None)
+    motion = next((r for r in runs if r.is_motion), None)
     if packing is None or motion is None:
         return {"status": "missing"}
     status = "done" if packing.status == motion.status == "done" else "failed"
-    row = {"status": status, "mpi_ranks": packing.manifest.get("mpi_ranks"),
-           "omp_threads": packing.manifest.get("omp_threads"), "timestep": packing.timestep,
-           "radius": packing.radius, "particles": packing.params["particles"]["count"]} | run_cost([packing, motion])
+    row = {"status": status, "mpi_ranks": packing.manifest.mpi_ranks,
+           "omp_threads": packing.manifest.omp_threads, "timestep": packing.timestep,
+           "radius": packing.radius, "particles": packing.scene.particles.count} | run_cost([packing, motion])
     measured = folder / "study_cost.json"
     if measured.exists():
         row["cpu_seconds_measured"] = json.loads(measured.read_text()).get("cpu_seconds_measured")
