@@ -49,7 +49,7 @@ class Run:
 
     @property
     def kind(self) -> str:
-        """"packing" (a pour and settle) or "motion" (a wall movement from a packing), as the manifest says."""
+        """The kind the manifest says: "packing" (a pour and settle) or "motion" (a wall movement from one)."""
         return self.manifest.kind if self.manifest is not None else "packing"
 
     @property
