@@ -20,10 +20,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granwall.analysis import fits, report_columns, report_paper, report_provenance
+from granwall.analysis import fits
+from granwall.report import columns as report_columns, paper as report_paper, provenance as report_provenance
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_profile
-from granwall.analysis.report import analyze
+from granwall.report.build import analyze
 from granwall.execute import engine
 from scenes import run_small
 
@@ -65,7 +66,7 @@ def test_provenance_is_the_runs_parameters(campaign):
     root, folder = campaign
     prov = pd.read_csv(folder / "provenance.csv").set_index("run")
     for run in runs_by_kind(root).values():
-        p, m, row = run.params, run.manifest, prov.loc[run.name]
+        p, m, row = run.params, run.manifest.model_dump(mode="json"), prov.loc[run.name]
         assert row["particles"] == p["particles"]["count"] == 200
         assert row["radius"] == p["container"]["radius"] == 3.0
         assert row["timestep"] == m["timestep"] == p["timestep"]
@@ -83,13 +84,13 @@ def test_provenance_is_the_runs_parameters(campaign):
     block = md_table(md, "what").set_index("what")["value"]
     assert block["grains N"] == "200" and block["container radius R (d)"] == "3"
     assert block["time step dt (τ)"] == f"{up.timestep:g}" and block["seed"] == str(up.params["seed"])
-    base = up.manifest["base"]
+    base = up.manifest.base
     assert block["base: layout, thickness (d)"] == f"{base['layout']}, {up.params['base']['thickness']:g}"
     assert block["base: grains placed (of requested), packing fraction"] == \
         f"{base['placed']} (of {base['requested']}), φ_base = {base['packing_fraction']:g}"
     kn = up.params["contact"]["kn"]
     assert block["contacts: model, kn, kt (mg/d)"] == f"hooke, {kn:g}, {2 / 7 * kn:g}"
-    assert block["engine"] == report_provenance.engine_version(up.manifest["versions"])
+    assert block["engine"] == report_provenance.engine_version(up.manifest.versions)
     assert "Landry" in block["paper"] and "031303 (2004)" in block["paper"]
     head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parents[1], capture_output=True,
                           text=True).stdout.strip()
@@ -143,7 +144,7 @@ def test_a_hydrostatic_top_alone_gives_an_undetermined_fit(campaign):
     fit = fits.fit_vanel_clement(prof["z"], prof["sigma_zz"], z0, rho_g, setup.radius, setup.mu_wall,
                                  z_min=z0 - 5.0, z_max=z0 - 1.0)
     assert fits.quality(fit).startswith("undetermined")
-    from granwall.analysis.figures import fit_label  # noqa: PLC0415
+    from granwall.report.figures import fit_label  # noqa: PLC0415
 
     assert "undetermined" in fit_label(fit) and f"{fit.params['janssen_length']:.3g}" not in fit_label(fit)
 
@@ -228,7 +229,7 @@ def test_flagged_states_are_marked_and_warnings_shown(campaign):
     for name, row in runs.iterrows():
         if (name, row["stage"]) not in expected:
             assert "⚠" not in row["pile_height"] + row["sigma_base"]
-    warnings = [w for r in runs_by_kind(root).values() for w in r.manifest.get("warnings") or []]
+    warnings = [w for r in runs_by_kind(root).values() for w in r.manifest.warnings]
     for w in warnings:
         assert w in md
     assert "LAMMPS warning lines" in md

@@ -1,0 +1,1 @@
+"""granwall.report: the analysis presented: tables written, figures, report.md/.html."""
