@@ -123,13 +123,16 @@ def test_a_hand_edited_params_json_is_named_and_never_analysed(finished, tmp_pat
     assert "motion.in: changed since the run" in RunFolder(params.parent).state()
 
 
-def test_kill_9_of_the_lammps_child_and_a_flipped_checkpoint_resume_from_the_older_one(finished, tmp_path):
+@pytest.mark.parametrize("signum", [signal.SIGKILL, signal.SIGSEGV])
+def test_a_killed_or_crashed_lammps_child_and_a_flipped_checkpoint_resume_from_the_older_one(finished, tmp_path,
+                                                                                            signum):
     proc, out, folder = started(finished, tmp_path)
     child = manifest(folder)["pid"]
-    os.kill(child, signal.SIGKILL)  # what the OOM killer does: the child alone
+    os.kill(child, signum)  # the OOM killer (the child alone), or a segmentation fault
     assert proc.wait(timeout=120) == 1
     killed = manifest(folder)
-    assert killed["status"] == "failed" and "SIGKILL" in killed["error"]["reason"], killed["error"]
+    assert killed["status"] == "failed" and signum.name in killed["error"]["reason"], killed["error"]
+    assert killed["error"]["stage"] == "move_wall"
     records = sorted(killed["checkpoints"].items(), key=lambda kv: kv[1]["step"])
     (older, old), (newest, new) = records[-2], records[-1]
     assert (folder / newest).stat().st_size == new["bytes"]
@@ -175,6 +178,23 @@ def test_ctrl_c_interrupts_at_once_and_resume_refuses_an_edit_then_continues(fin
     assert m["status"] == "done"
     if m["resumed_from"] is not None:  # the other checkpoint was recorded: resumed inside the move
         assert m["resumed_from"]["stage"] == "move_wall"
+    assert_same_analysis(finished[0], out, tmp_path)
+
+
+def test_sigterm_to_granwall_stops_lammps_and_the_run_resumes_inside_the_move(finished, tmp_path):
+    proc, out, folder = started(finished, tmp_path, checkpoints=1)
+    child = manifest(folder)["pid"]
+    proc.send_signal(signal.SIGTERM)  # granwall alone (a batch system's first word): it stops its child
+    assert proc.wait(timeout=60) == 130
+    assert gone(child)
+    m = manifest(folder)
+    assert m["status"] == "running" and "SIGTERM" in m["stopped"] and "move_wall" in m["stopped"], m["stopped"]
+    done = granwall("status", out)
+    assert "interrupted" in done.stdout, done.stdout
+    done = resume(finished, out)
+    assert done.returncode == 0, done.stderr
+    m = manifest(folder)
+    assert m["status"] == "done" and m["resumed_from"]["stage"] == "move_wall", m["resume_notes"]
     assert_same_analysis(finished[0], out, tmp_path)
 
 

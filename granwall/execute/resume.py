@@ -2,8 +2,9 @@
 
 Decks write ``checkpoint.a.restart`` and ``checkpoint.b.restart`` alternately; granwall records
 each one's digest, step and run identity once written (granwall.execute.checkpoints). After a
-crash the newest one that still matches its record tells the step; the interrupted logs tell which stage that step was
-in, where the stage began, and whether it had ended. The resume deck reads the checkpoint,
+crash the newest one that still matches its record tells the step; the logs of the earlier
+tries (interrupted or failed) tell which stage that step was in, where the stage began, and
+whether it had ended. The resume deck reads the checkpoint,
 runs the rest of that stage up to the same absolute end step, and then the later stages.
 A checkpoint is read in a child process under a timeout first: a torn or corrupted file
 (which can hang or crash LAMMPS) is skipped for the older one, and with none readable the

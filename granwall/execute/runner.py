@@ -191,7 +191,13 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
                 if on_progress:
                     on_progress(follower.poll())
                 watcher.poll()
-        finally:
+        except KeyboardInterrupt:  # granwall exec in the main thread: Ctrl-C or SIGTERM (cli)
+            stop_all()
+            proc.wait()
+        finally:  # granwall itself failed (e.g. the disk is full): LAMMPS stops with it
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
             with _CHILDREN_LOCK:
                 _CHILDREN.discard(proc)
     return _finish(folder, follower.poll(), proc.returncode, time.monotonic() - t0)

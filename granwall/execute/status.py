@@ -68,6 +68,8 @@ def _row(folder: RunFolder, current: Identity | None, expected: dict | None) -> 
     notes = []
     if status == "stale":
         notes.append("stale: " + ", ".join(RunFolder.stale_parts(folder.manifest(), current)) + " changed")
+    if m.get("stopped") and status == "interrupted":
+        notes.append(m["stopped"] + "; continue with --resume")
     if m.get("error"):
         notes.append(f"{m['error']['stage']}: {m['error']['reason']}"[:80])
     elif m.get("not_quiescent"):

@@ -116,7 +116,7 @@ class RunFolder:
             return str(exc)
         except RunFolderError:
             return "missing"
-        if m.status == "running" and (m.batch_job or alive(m.pid, m.pid_start)):
+        if m.status == "running" and not m.stopped and (m.batch_job or alive(m.pid, m.pid_start)):
             return "running"
         problem = input_problem(self.path, m)
         if problem:
