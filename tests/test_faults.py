@@ -96,6 +96,21 @@ def started(finished, tmp_path: Path, checkpoints: int = 2, **popen):
     raise AssertionError("the wall move never recorded its checkpoints")
 
 
+def paused_with_two_good_checkpoints(folder: Path, child: int) -> None:
+    """Stop LAMMPS (SIGSTOP) at a moment when both checkpoint files match their records."""
+    from granwall.runfolder.integrity import record
+
+    for _ in range(200):
+        os.kill(child, signal.SIGSTOP)
+        recs = manifest(folder)["checkpoints"]
+        if len(recs) == 2 and all(record(folder / n) == {"bytes": r["bytes"], "sha256": r["sha256"]}
+                                  for n, r in recs.items()):
+            return
+        os.kill(child, signal.SIGCONT)
+        time.sleep(0.3)
+    raise AssertionError("never two recorded checkpoints at once")
+
+
 def resume(finished, out: Path) -> subprocess.CompletedProcess:
     return granwall("run", finished[1], "-o", out, "--resume")
 
@@ -128,7 +143,9 @@ def test_a_killed_or_crashed_lammps_child_and_a_flipped_checkpoint_resume_from_t
                                                                                             signum):
     proc, out, folder = started(finished, tmp_path)
     child = manifest(folder)["pid"]
+    paused_with_two_good_checkpoints(folder, child)
     os.kill(child, signum)  # the OOM killer (the child alone), or a segmentation fault
+    os.kill(child, signal.SIGCONT)
     assert proc.wait(timeout=120) == 1
     killed = manifest(folder)
     assert killed["status"] == "failed" and signum.name in killed["error"]["reason"], killed["error"]
@@ -310,7 +327,7 @@ def test_a_damaged_index_or_cache_is_rebuilt_with_a_note(finished, tmp_path, mon
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     cache = tmp_path / "cache" / "granwall" / "lammps-info.json"
     cache.parent.mkdir(parents=True)
-    for entry in ({"key": "granwall 0.0.1:" + engine._library_key(), "info": {"version": 1}},
+    for entry in ({"key": engine._library_key() + ":granwall 0.0.1", "info": {"version": 1}},
                   {"key": "x", "info": []}, [1], "not json"):
         cache.write_text(entry if isinstance(entry, str) else json.dumps(entry))
         engine.info.cache_clear()

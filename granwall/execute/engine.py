@@ -59,7 +59,7 @@ def info() -> dict:
     from granwall import __version__  # noqa: PLC0415
 
     lib, path = _library_key(), _cache_dir() / "lammps-info.json"
-    key = f"granwall {__version__}:{lib}"
+    key = f"{lib}:granwall {__version__}"
     try:
         cached = json.loads(path.read_text())
         info = cached.get("info") if isinstance(cached, dict) and cached.get("key") == key and lib else None

@@ -23,6 +23,7 @@ from granwall.model.campaign import Campaign, CampaignError, StatePoint, digest,
 from granwall.model.budget import profile_estimate
 from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
 from granwall.runfolder.identity import from_parts
+from granwall.runfolder.integrity import input_problem
 from granwall import __version__
 
 #: What to do with a finished run whose identity changed: refuse (default), rerun it, keep it.
@@ -112,7 +113,10 @@ def prepare(outdir: Path, run: StatePoint, kind: str, stale: StalePolicy = "refu
     if m.state_point != point:
         raise CampaignError(f"{folder.path} holds another run (state point {m.state_point}, expected {point})")
     changed = RunFolder.stale_parts(m, ident)
-    edited = folder.state().startswith("damaged")  # params.json or the deck changed since written
+    edited = input_problem(folder.path, m)  # params.json or the deck changed since written
+    if m.status == "pending" and not changed and edited and edited[0].name == m.deck:
+        folder.write(folder.record_inputs(m))  # a deck edited by hand before it ran: run as edited
+        return folder, ident, "pending"
     if m.status == "pending" and (changed or edited):
         return _create(folder, run, kind, deck, ident), ident, "pending"  # nothing computed yet: write anew
     if edited and stale == "rerun":
