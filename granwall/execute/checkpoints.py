@@ -2,8 +2,8 @@
 
 Decks write ``checkpoint.a.restart`` and ``checkpoint.b.restart`` alternately (``restart N a b``).
 While LAMMPS runs, granwall looks at them at every poll: a file this try wrote that has not
-changed for ``SETTLED`` seconds has its step read from its header, and its size, SHA-256, step and the run's identity key go into
-the manifest (``checkpoints``). A resume uses only a file that still matches its record, newest
+changed for ``SETTLED`` seconds has its step read from its header, and its size, SHA-256,
+step and the run's identity key go into the manifest (``checkpoints``). A resume uses only a file that still matches its record, newest
 step first: a damaged file, another run's file or one never recorded (the run died while
 writing it, or within ``SETTLED`` s after) is skipped with a note, then the older one, then the
 run starts over.
@@ -12,12 +12,37 @@ run starts over.
 from __future__ import annotations
 
 import struct
+import subprocess
+import sys
 import time
 from pathlib import Path
 
+from granwall.execute import engine
 from granwall.runfolder import RunFolder
 from granwall.runfolder.files import CHECKPOINTS
 from granwall.runfolder.integrity import checkpoint_problem, record
+
+#: Seconds a checkpoint may take to be read before it counts as unreadable.
+CHECK_TIMEOUT = 60.0
+
+
+def restart_step(path: Path, timeout: float = CHECK_TIMEOUT) -> tuple[int | None, str]:
+    """(time step stored in a restart file, '') or (None, why it cannot be read), read by a
+    child process so that a corrupted file can neither hang nor crash granwall."""
+    try:
+        proc = subprocess.run([sys.executable, "-m", "granwall.execute.resume", path.name], capture_output=True,
+                              text=True, timeout=timeout, env=engine.subprocess_env(), cwd=path.parent)
+    except subprocess.TimeoutExpired:
+        return None, f"reading it took over {timeout:.0f} s"
+    words = proc.stdout.split()
+    if proc.returncode == 0 and len(words) == 2 and words[0] == "step" and words[1].isdigit():
+        return int(words[1]), ""
+    lines = (proc.stdout + proc.stderr).splitlines()
+    errors = [ln.strip() for ln in lines if "ERROR" in ln]
+    why = f"LAMMPS died with signal {-proc.returncode}" if proc.returncode < 0 else \
+        (errors or [ln for ln in lines if ln.strip()] or [f"exit code {proc.returncode}"])[-1 if not errors else 0]
+    return None, why[:200]
+
 
 #: Seconds a checkpoint file must stay unchanged before it is recorded (a file recorded while
 #: still being written is caught at resume: LAMMPS must read it, else the older one is used).
@@ -48,8 +73,6 @@ class CheckpointWatcher:
             self._record(name, sig)
 
     def _record(self, name: str, sig: tuple[int, int]) -> None:
-        from granwall.execute.resume import restart_step  # noqa: PLC0415 - resume imports this module
-
         path = self.folder.file(name)
         before = record(path)
         step = header_step(path)

@@ -15,37 +15,14 @@ same packing.
 
 from __future__ import annotations
 
-import subprocess
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from granwall.execute import engine
-from granwall.execute.checkpoints import verified
+from granwall.execute.checkpoints import restart_step, verified
 from granwall.execute.monitor import LogState, StageRecord, parse_log
 from granwall.runfolder import RunFolder
-
-#: Seconds a checkpoint may take to be read before it counts as unreadable.
-CHECK_TIMEOUT = 60.0
-
-
-def restart_step(path: Path, timeout: float = CHECK_TIMEOUT) -> tuple[int | None, str]:
-    """(time step stored in a restart file, '') or (None, why it cannot be read), read by a
-    child process so that a corrupted file can neither hang nor crash granwall."""
-    try:
-        proc = subprocess.run([sys.executable, "-m", "granwall.execute.resume", path.name], capture_output=True,
-                              text=True, timeout=timeout, env=engine.subprocess_env(), cwd=path.parent)
-    except subprocess.TimeoutExpired:
-        return None, f"reading it took over {timeout:.0f} s"
-    words = proc.stdout.split()
-    if proc.returncode == 0 and len(words) == 2 and words[0] == "step" and words[1].isdigit():
-        return int(words[1]), ""
-    lines = (proc.stdout + proc.stderr).splitlines()
-    errors = [ln.strip() for ln in lines if "ERROR" in ln]
-    why = f"LAMMPS died with signal {-proc.returncode}" if proc.returncode < 0 else \
-        (errors or [ln for ln in lines if ln.strip()] or [f"exit code {proc.returncode}"])[-1 if not errors else 0]
-    return None, why[:200]
-
 
 @dataclass
 class Checkpoint:
