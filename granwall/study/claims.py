@@ -4,11 +4,12 @@
 
 reads every campaign folder under ``results`` (granwall.study.claims_tables), decides each part of
 each claim (granwall.study.claims_data, claims_after) at each radius by the rules of
-granwall.study.claims_rules, and writes ``claims.md`` (one row per claim and radius) and ``claims.csv``
-(one row per part and radius: the paper's value, granwall's with its uncertainty, the runs and table
-it came from, the verdict, the context and cost where not tested). ``--update`` rewrites the blocks
-between ``<!-- claims:begin -->`` / ``<!-- claims:end -->`` and ``<!-- rules:begin -->`` /
-``<!-- rules:end -->`` of that file; ``--check`` fails (exit 1) where the file's blocks differ.
+granwall.study.claims_rules, and writes ``claims.md`` (the rules, then one row per claim and radius)
+and ``claims.csv`` (one row per part and radius: the paper's value, granwall's with its uncertainty,
+the runs and table it came from, the verdict, the context and cost where not tested). ``--update``
+rewrites that file's generated blocks, ``<!-- rules:begin -->`` ... ``<!-- rules:end -->`` and one
+``<!-- claims-3.N:begin -->`` ... ``<!-- claims-3.N:end -->`` per section of claims; ``--check``
+fails (exit 1) where they differ from what the tables give, and writes nothing.
 """
 
 from __future__ import annotations
@@ -94,10 +95,11 @@ def _part_cell(p: pd.Series) -> str:
     return f"{head}: {body}"
 
 
-def markdown(table: pd.DataFrame) -> str:
-    """The claims table: one row per claim and radius; a radius other than the main one only where
-    something was decided there."""
+def markdown(table: pd.DataFrame, section: str | None = None) -> str:
+    """The claims table (of one section of REPRODUCTION.md, or all): one row per claim and radius; a
+    radius other than the main one only where something was decided there."""
     main = table.groupby("radius")["n_values"].sum().idxmax() if len(table) else None
+    table = table if section is None else table[table["section"] == section]
     lines = ["| # | R | the paper | granwall: each part, its state, value ± uncertainty (runs; table) | verdict | figure |",
              "|---|---|---|---|---|---|"]
     for (number, radius), parts in table.groupby(["claim", "radius"], sort=True):
@@ -124,10 +126,13 @@ def replace_block(text: str, name: str, body: str) -> str:
     return pattern.sub(lambda m: m.group(1) + body + m.group(2), text)
 
 
-def blocks(results: Path) -> dict[str, str]:
-    t = Tables.load(results)
-    table = evaluate(t)
-    return {"claims": markdown(table), "rules": RULES + "\n"}, table
+def blocks(results: Path) -> tuple[dict[str, str], pd.DataFrame]:
+    """The generated blocks of REPRODUCTION.md (rules; claims-3.1 ... claims-3.7) and the parts table."""
+    table = evaluate(Tables.load(results))
+    made = {"rules": RULES + "\n"}
+    for section in sorted(set(table["section"])):
+        made[f"claims-{section}"] = markdown(table, section)
+    return made, table
 
 
 def main(argv=None) -> int:
@@ -140,7 +145,7 @@ def main(argv=None) -> int:
     made, table = blocks(args.results)
     if args.output:
         args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(made["claims"])
+        args.output.write_text(RULES + "\n\n" + markdown(table))
         table.to_csv(args.output.with_suffix(".csv"), index=False)
     if args.update:
         old = args.update.read_text()

@@ -31,6 +31,10 @@ RULES = """\
   far: a run does not know its later travel or stop.
 * Scale: a part in scaled form (sigma / (rho g R), l / R) is decided at every radius granwall has; a part the
   paper gives only in absolute units at R = 10 d, where no scaled form is valid, is "not tested" below R = 10 d.
+* Tolerances (each part states its test): a value the paper gives is matched within +-10 % (its figures are read
+  to about that); "slightly" and "hardly" are 10 %; "near" a zeta is +-0.1; "far from Coulomb" is below 0.5;
+  "anticorrelated" is a rank correlation of -0.5 or less. t_s = 1e3 tau, the paper's usual duration of the move,
+  is a travel of v_s x 1e3 tau.
 * A claim's verdict: **holds** if every part holds; **partly** if some part holds and another does not;
   otherwise **differs** if any part differs, else **not decided** if any part is, else **not tested**."""
 

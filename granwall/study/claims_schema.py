@@ -69,6 +69,8 @@ class Test:
         value < hi).
     """
 
+    __test__ = False          # not a pytest class
+
     kind: str
     lo: float | None = None
     hi: float | None = None

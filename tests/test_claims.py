@@ -1,0 +1,103 @@
+"""The claims table (granwall.study.claims) from the committed results/: REPRODUCTION.md's generated
+blocks are what the tables give, the rules give the verdicts a referee would, and the uncertainties
+over seeds are the replicates table's."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from granwall.study import claims
+from granwall.study.claims_rules import Measured, decide, passes, pooled
+from granwall.study.claims_schema import PACKING, Obs, Part, Test, st
+from granwall.study.claims_tables import Tables
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "results"
+
+
+@pytest.fixture(scope="module")
+def table() -> pd.DataFrame:
+    return claims.evaluate(Tables.load(RESULTS))
+
+
+def verdict(table: pd.DataFrame, number: int, radius: float = 5.0) -> str:
+    parts = table[(table["claim"] == number) & (table["radius"] == radius)]
+    return claims.claim_verdict([claims.Result(v) for v in parts["verdict"]])
+
+
+def test_reproduction_md_blocks_match_the_committed_tables():
+    assert claims.main([str(RESULTS), "--update", str(ROOT / "REPRODUCTION.md"), "--check"]) == 0
+
+
+def test_check_fails_on_a_stale_block(tmp_path):
+    stale = tmp_path / "R.md"
+    text = (ROOT / "REPRODUCTION.md").read_text().replace("**differs**", "**holds**", 1)
+    stale.write_text(text)
+    assert claims.main([str(RESULTS), "--update", str(stale), "--check"]) == 1
+    assert claims.main([str(RESULTS), "--update", str(stale)]) == 0
+    assert stale.read_text() == (ROOT / "REPRODUCTION.md").read_text()
+
+
+def test_every_claim_once():
+    assert [c.number for c in claims.CLAIMS] == list(range(1, 39))
+    assert all(c.parts for c in claims.CLAIMS)
+
+
+@pytest.mark.parametrize("number, expected", [
+    (2, "not tested"),       # the original stress is absolute at R = 10 d: a need not scale with R
+    (3, "differs"), (5, "differs"),
+    (8, "partly"),           # a drop > 3x, but the scaled minimum is above the paper's
+    (10, "partly"),          # ~0.3 d at 0.1 d/tau only
+    (17, "not tested"), (18, "not tested"),   # 100 d and 5.7 d of travel were never run
+    (19, "partly"), (21, "not tested"),
+    (22, "differs"),         # most relaxations take longer than 10 tau
+    (23, "not tested"), (24, "not tested"),
+    (26, "not decided"), (28, "not decided"), (29, "not decided"),   # every downward state is flagged
+    (27, "not tested"), (30, "not tested"), (32, "not tested"),
+    (34, "partly"), (36, "not decided"), (37, "not tested"), (38, "partly"),
+])
+def test_verdicts_follow_the_rules(table, number, expected):
+    assert verdict(table, number) == expected
+
+
+def test_not_tested_gives_cost_and_the_nearest_state(table):
+    row = table[(table["claim"] == 17) & (table["part"] == "a") & (table["radius"] == 5.0)].iloc[0]
+    assert "core-h at R = 5 d" in row["cost"]
+    assert "+0.1 d/τ, 5 d" in row["context"]       # the longest 0.1 d/tau move, as context only
+    assert row["value"] == ""
+
+
+def test_not_decided_names_the_flag(table):
+    row = table[(table["claim"] == 26) & (table["radius"] == 5.0)].iloc[0]
+    assert "largest overlap" in row["detail"]
+
+
+def test_seed_spread_is_the_replicates_tables(table):
+    t = Tables.load(RESULTS)
+    part = Part("wall zeta", "", PACKING, Obs("col", ("runs", "zeta_wall")), Test("below", hi=1.0))
+    runs = t.meta[(t.meta["kind"] == "packing") & (t.meta["radius"] == 5.0) & (t.meta["timestep"] > 4e-4)]
+    (group,) = pooled(t, part, runs)
+    rep = pd.read_csv(RESULTS / "paper-small-stop" / "replicates.csv")
+    row = rep[(rep["kind"] == "packing") & (rep["observable"] == "zeta_wall")].iloc[0]
+    assert "3 seeds" in group.label
+    assert math.isclose(group.value, row["mean"], rel_tol=1e-9) and math.isclose(group.err, row["std"], rel_tol=1e-9)
+
+
+def test_a_state_with_only_flagged_runs_is_not_decided_and_one_without_runs_not_tested():
+    t = Tables.load(RESULTS)
+    down = Part("", "", st((-0.01,), -1.6, "relax", sign=-1), Obs("height_change"), Test("below", hi=0.0))
+    assert decide(t, down, 5.0).verdict == "not decided"
+    far = Part("", "", st((-0.01,), -40.0, "relax", sign=-1), Obs("height_change"), Test("below", hi=0.0))
+    result = decide(t, far, 5.0)
+    assert result.verdict == "not tested" and "over 40 d" in result.detail and result.context
+
+
+def test_value_tests_count_the_uncertainty():
+    test = Test("between", lo=1.0, hi=1.3)
+    assert passes(test, Measured(0.9, 0.15, "", ""))
+    assert not passes(test, Measured(0.9, 0.05, "", ""))
+    assert not passes(Test("above", lo=3.0), Measured(2.0, math.nan, "", ""))
