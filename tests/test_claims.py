@@ -20,8 +20,18 @@ RESULTS = ROOT / "results"
 
 
 @pytest.fixture(scope="module")
-def table() -> pd.DataFrame:
-    return claims.evaluate(Tables.load(RESULTS))
+def made() -> tuple[dict, pd.DataFrame]:
+    return claims.blocks(RESULTS)
+
+
+@pytest.fixture(scope="module")
+def table(made) -> pd.DataFrame:
+    return made[1]
+
+
+@pytest.fixture(scope="module")
+def tables() -> Tables:
+    return Tables.load(RESULTS)
 
 
 def verdict(table: pd.DataFrame, number: int, radius: float = 5.0) -> str:
@@ -29,17 +39,25 @@ def verdict(table: pd.DataFrame, number: int, radius: float = 5.0) -> str:
     return claims.claim_verdict([claims.Result(v) for v in parts["verdict"]])
 
 
-def test_reproduction_md_blocks_match_the_committed_tables():
-    assert claims.main([str(RESULTS), "--update", str(ROOT / "REPRODUCTION.md"), "--check"]) == 0
+def test_reproduction_md_blocks_match_the_committed_tables(made):
+    text = (ROOT / "REPRODUCTION.md").read_text()
+    assert claims.rewrite(text, made[0]) == text, "run python -m granwall.study.claims results --update REPRODUCTION.md"
+    assert (RESULTS / "claims.md").read_text() == claims.RULES + "\n\n" + claims.markdown(made[1])
 
 
-def test_check_fails_on_a_stale_block(tmp_path):
+def test_check_fails_on_a_stale_block_and_update_repairs_it(tmp_path, made, monkeypatch):
+    good = (ROOT / "REPRODUCTION.md").read_text()
     stale = tmp_path / "R.md"
-    text = (ROOT / "REPRODUCTION.md").read_text().replace("**differs**", "**holds**", 1)
-    stale.write_text(text)
+    stale.write_text(good.replace("**differs**", "**holds**", 1))
+    monkeypatch.setattr(claims, "blocks", lambda results: made)       # the tables were read once above
     assert claims.main([str(RESULTS), "--update", str(stale), "--check"]) == 1
     assert claims.main([str(RESULTS), "--update", str(stale)]) == 0
-    assert stale.read_text() == (ROOT / "REPRODUCTION.md").read_text()
+    assert stale.read_text() == good
+
+
+def test_a_file_without_the_blocks_is_refused(tmp_path, made):
+    with pytest.raises(SystemExit, match="block to rewrite"):
+        claims.rewrite("no blocks here\n", made[0])
 
 
 def test_every_claim_once():
@@ -76,8 +94,8 @@ def test_not_decided_names_the_flag(table):
     assert "largest overlap" in row["detail"]
 
 
-def test_seed_spread_is_the_replicates_tables(table):
-    t = Tables.load(RESULTS)
+def test_seed_spread_is_the_replicates_tables(tables):
+    t = tables
     part = Part("wall zeta", "", PACKING, Obs("col", ("runs", "zeta_wall")), Test("below", hi=1.0))
     runs = t.meta[(t.meta["kind"] == "packing") & (t.meta["radius"] == 5.0) & (t.meta["timestep"] > 4e-4)]
     (group,) = pooled(t, part, runs)
@@ -87,8 +105,8 @@ def test_seed_spread_is_the_replicates_tables(table):
     assert math.isclose(group.value, row["mean"], rel_tol=1e-9) and math.isclose(group.err, row["std"], rel_tol=1e-9)
 
 
-def test_a_state_with_only_flagged_runs_is_not_decided_and_one_without_runs_not_tested():
-    t = Tables.load(RESULTS)
+def test_a_state_with_only_flagged_runs_is_not_decided_and_one_without_runs_not_tested(tables):
+    t = tables
     down = Part("", "", st((-0.01,), -1.6, "relax", sign=-1), Obs("height_change"), Test("below", hi=0.0))
     assert decide(t, down, 5.0).verdict == "not decided"
     far = Part("", "", st((-0.01,), -40.0, "relax", sign=-1), Obs("height_change"), Test("below", hi=0.0))

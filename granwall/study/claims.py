@@ -87,7 +87,8 @@ def cell(text: str) -> str:
 def _part_cell(p: pd.Series) -> str:
     head = f"({p['part']}) {p['sub_claim']} [{p['state']}]: {p['observable']} {p['test']}"
     if p["verdict"] == "not tested":
-        body = f"**not tested** ({p['detail']}; cost {p['cost']})" + (f"; nearest: {p['context']}" if p["context"] else "")
+        cost = f"; cost {p['cost']}" if p["cost"] else ""
+        body = f"**not tested** ({p['detail']}{cost})" + (f"; nearest: {p['context']}" if p["context"] else "")
     elif p["verdict"] == "not decided":
         body = f"**not decided** ({p['detail']}): {p['context']}"
     else:
@@ -126,6 +127,13 @@ def replace_block(text: str, name: str, body: str) -> str:
     return pattern.sub(lambda m: m.group(1) + body + m.group(2), text)
 
 
+def rewrite(text: str, made: dict[str, str]) -> str:
+    """``text`` with every generated block replaced by ``made``'s."""
+    for name, body in made.items():
+        text = replace_block(text, name, body)
+    return text
+
+
 def blocks(results: Path) -> tuple[dict[str, str], pd.DataFrame]:
     """The generated blocks of REPRODUCTION.md (rules; claims-3.1 ... claims-3.7) and the parts table."""
     table = evaluate(Tables.load(results))
@@ -149,9 +157,7 @@ def main(argv=None) -> int:
         table.to_csv(args.output.with_suffix(".csv"), index=False)
     if args.update:
         old = args.update.read_text()
-        new = old
-        for name, body in made.items():
-            new = replace_block(new, name, body)
+        new = rewrite(old, made)
         if args.check:
             if new != old:
                 print(f"{args.update}: the claims table is stale; run python -m granwall.study.claims "

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from granwall.study.claims_tables import Tables
+from granwall.study.claims_tables import last_value
 from granwall.study.claims_tables import last_value as _one
 from granwall.study.claims_tables import stage_label as _stage
 from granwall.study.claims_zeta import ZETA_OBSERVABLES
@@ -156,7 +157,7 @@ def front_order(t, run, stage, column):
 def relax_time(t, run, stage):
     """Time from the end of the move to the end of relaxation; inf where it never settled."""
     times = [_one(t.stage("heights", run, s), "time") for s in ("move_wall", "relax")]
-    settled = t.meta.loc[run, "run"] in set(t.frames["runs"].loc[t.frames["runs"]["quiescent"] == True, "run"])  # noqa: E712
+    settled = bool(last_value(t.of("runs", run), "quiescent"))
     return (times[1] - times[0]) if settled else math.inf, NAN, "heights, runs (quiescent)"
 
 

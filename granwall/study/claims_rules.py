@@ -103,45 +103,60 @@ def at_state(runs: pd.DataFrame, state: State, v: float | None) -> pd.DataFrame:
 
 def replicate_key(r: pd.Series, series: bool = False) -> tuple:
     """Runs with equal keys differ only in the seed. During the movement (series) the travel, stop and
-    relaxation to come do not count: the longest run of a pour stands for all of them."""
+    relaxation to come do not count: the longest run of a pour stands for all of them. A relaxation's
+    cap does not count either (a relaxation that reached it is flagged)."""
     scene = (r["kind"], r["radius"], r["particles"], r["contact"], r["timestep"], r["wall_velocity"])
+    stages = str(r["protocol"]).split(" → ")
     if series:
-        return scene + (str(r["protocol"]).split(" → ")[0],)
-    return scene + (round(float(r["travel"]), 2), r["stop_time"], r["protocol"])
+        return scene + (stages[0],)
+    return scene + (round(float(r["travel"]), 2), r["stop_time"],
+                    " → ".join(x for x in stages if not x.startswith("relax")))
+
+
+def _bad(flags: str, ok_flags: tuple[str, ...]) -> bool:
+    return any(item and not any(w in item for w in ok_flags) for item in flags.split("; "))
+
+
+def _pool(vals: list[tuple]) -> tuple[float, float]:
+    """Mean and sample std of several seeds' values (std nan where any is infinite), or the one value's."""
+    if len(vals) == 1:
+        return vals[0][0], vals[0][1]
+    xs = pd.Series([v[0] for v in vals])
+    finite = all(math.isfinite(x) for x in xs)
+    return float(xs.mean()), float(xs.std(ddof=1)) if finite else math.nan
 
 
 def pooled(t: Tables, part: Part, runs: pd.DataFrame) -> list[Measured]:
-    """One Measured per state group: the mean over its seeds (+- std), else the run's value (+- stderr)."""
+    """One Measured per state group: the mean over its seeds (+- std), else the run's value (+- stderr).
+    A group's flagged runs are left out where it has unflagged ones; else it is pooled flagged."""
     out = []
-    stage, series = stage_label(part.state.stage), part.state.stage == "series"
+    stage, during = stage_label(part.state.stage), part.state.stage == "series"
     if not len(runs):
         return out
     runs = runs.assign(_reach=runs["travel"].abs()).sort_values("_reach", ascending=False, kind="stable")
-    for _, group in runs.groupby(runs.apply(replicate_key, axis=1, series=series), sort=False):
+    for _, group in runs.groupby(runs.apply(replicate_key, axis=1, series=during), sort=False):
         group = group.drop_duplicates("seed")
-        vals = [measure(t, part.obs, name, part.state.stage) for name in group.index]
-        finite = [v for v in vals if not math.isnan(v[0])]
-        if not finite:
+        flags = {name: t.flags(name, stage) for name in group.index}
+        clean = [name for name in group.index if not _bad(flags[name], part.ok_flags)]
+        names = clean or list(group.index)
+        vals = {name: measure(t, part.obs, name, part.state.stage) for name in names}
+        names = [n for n in names if not math.isnan(vals[n][0])]
+        if not names:
             continue
-        first = group.iloc[0]
-        label = ", ".join(f"{r['campaign']}:{name.rsplit('-', 1)[-1]}" for name, r in group.iterrows())
-        if len(finite) > 1:
-            series = pd.Series([v[0] for v in finite])
-            value, err, label = float(series.mean()), float(series.std(ddof=1)), f"{label} ({len(finite)} seeds)"
-        else:
-            value, err = finite[0][0], finite[0][1]
-        flags = "; ".join(sorted({t.flags(name, stage) for name in group.index} - {""}))
-        if not math.isnan(err) and abs(err) > abs(value) / 2 and len(finite) == 1:
-            flags = "; ".join(x for x in (f"undetermined: {value:.3g} +- {err:.2g}", flags) if x)
-        out.append(Measured(value, err, label, finite[0][2], first["wall_velocity"], first["travel"], flags,
+        value, err = _pool([vals[n] for n in names])
+        label = ", ".join(f"{group.loc[n, 'campaign']}:{n.rsplit('-', 1)[-1]}" for n in names)
+        label += f" ({len(names)} seeds)" if len(names) > 1 else ""
+        note = "; ".join(sorted({flags[n] for n in names} - {""}))
+        if not math.isnan(err) and abs(err) > abs(value) / 2 and len(names) == 1:
+            note = "; ".join(x for x in (f"undetermined: {value:.3g} +- {err:.2g}", note) if x)
+        first = group.loc[names[0]]
+        out.append(Measured(value, err, label, vals[names[0]][2], first["wall_velocity"], first["travel"], note,
                             first["timestep"]))
     return out
 
 
 def unflagged(values: list[Measured], ok_flags: tuple[str, ...]) -> list[Measured]:
-    def bad(m: Measured) -> bool:
-        return any(item and not any(w in item for w in ok_flags) for item in m.flags.split("; "))
-    return [m for m in values if not bad(m)]
+    return [m for m in values if not _bad(m.flags, ok_flags)]
 
 
 def cost(state: State, v: float | None, meta: pd.DataFrame, radius: float) -> str:
@@ -237,15 +252,20 @@ def decide(t: Tables, part: Part, radius: float) -> Result:
     else:
         if len(values) < 2 or (part.test.kind == "anticorrelated" and len(values) < 3):
             return Result("not tested", "too few states for a trend", context=values)
-        others = [pooled(t, Part(part.text, part.paper, state, part.test.other, part.test), at_state(runs, state, m.v))
-                  for m in values] if part.test.other else None
-        others_flat = [o[0] if o else Measured(math.nan, math.nan, "", "") for o in others] if others else None
-        ok, detail = trend(part.test, values, others_flat)
+        ok, detail = trend(part.test, values, _paired(t, part, runs, values) if part.test.other else None)
         verdict = "holds" if ok else "differs"
     if missing:
         detail = "; ".join(x for x in (detail, _names(missing, state, "not tested at")) if x)
         verdict = "partly" if verdict == "holds" else verdict
     return Result(verdict, detail, values, cost="; ".join(cost(state, v, t.meta, radius) for v in missing))
+
+
+def _paired(t: Tables, part: Part, runs: pd.DataFrame, values: list[Measured]) -> list[Measured]:
+    """The test's other observable at the same state groups as ``values`` (nan where it has none)."""
+    other = Part(part.text, part.paper, part.state, part.test.other, part.test, ok_flags=part.ok_flags)
+    by_label = {m.label: m for v in (part.state.velocities or (None,))
+                for m in pooled(t, other, at_state(runs, part.state, v))}
+    return [by_label.get(m.label, Measured(math.nan, math.nan, m.label, "")) for m in values]
 
 
 def _v(v) -> str:

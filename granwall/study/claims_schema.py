@@ -89,7 +89,7 @@ class Test:
         if k == "share":
             return f"(>= {self.tol:.0%} of the states < {self.hi:g})"
         if k == "anticorrelated":
-            return f"(rank correlation with {self.other} < 0)"
+            return f"(rank correlation with {self.other} <= -0.5)"
         return f"({'falls' if k == 'decreasing' else 'rises'} as {self.over.replace('abs_', '|') } rises)"
 
 

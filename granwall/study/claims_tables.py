@@ -77,6 +77,14 @@ class Tables:
     meta: pd.DataFrame               # one row per run, indexed by run name
     fronts: pd.DataFrame
 
+    def __post_init__(self):
+        self._by_run = {name: {run: rows for run, rows in frame.groupby("run", sort=False)} if len(frame) else {}
+                        for name, frame in self.frames.items()}
+
+    def of(self, table: str, run: str) -> pd.DataFrame:
+        """Every row of ``table`` for ``run``."""
+        return self._by_run.get(table, {}).get(run, pd.DataFrame())
+
     @classmethod
     def load(cls, root: Path) -> "Tables":
         """Every campaign folder under ``root`` that has a runs.csv."""
@@ -98,10 +106,10 @@ class Tables:
 
     def stage(self, table: str, run: str, label: str, **where) -> pd.DataFrame:
         """Rows of ``table`` for ``run`` at the end of stage ``label`` (and the columns in ``where``)."""
-        frame = self.frames.get(table, pd.DataFrame())
+        frame = self.of(table, run)
         if not len(frame):
             return frame
-        sel = frame["run"] == run
+        sel = pd.Series(True, index=frame.index)
         if "label" in frame and table != "runs":
             sel &= frame["label"] == label
         if "source" in frame:
@@ -112,17 +120,17 @@ class Tables:
         return frame[sel]
 
     def series(self, table: str, run: str) -> pd.DataFrame:
-        frame = self.frames.get(table, pd.DataFrame())
+        frame = self.of(table, run)
         if not len(frame) or "source" not in frame:
             return pd.DataFrame()
-        return frame[(frame["run"] == run) & (frame["source"] == "series")].sort_values("travel")
+        return frame[frame["source"] == "series"].sort_values("travel")
 
     def flags(self, run: str, label: str) -> str:
         """The validity table's flags of ``run`` at the end of ``label`` ('' when none)."""
-        v = self.frames.get("validity", pd.DataFrame())
+        v = self.of("validity", run)
         if not len(v):
             return ""
-        sel = v[(v["run"] == run) & (v["label"] == label)]
+        sel = v[v["label"] == label]
         return "" if not len(sel) or not sel["n_flags"].iloc[-1] else str(sel["flags"].iloc[-1])
 
 

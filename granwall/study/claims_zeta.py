@@ -16,10 +16,10 @@ RINGS = {"wall": (-1.0, 0.0), "second": (-2.0, -1.0)}
 
 
 def _hist(t: Tables, run: str, stage: str, region: str) -> pd.DataFrame:
-    h = t.frames.get("zeta_hist", pd.DataFrame())
+    h = t.of("zeta_hist", run)
     if not len(h):
         return h
-    return h[(h["run"] == run) & (h["label"] == stage_label(stage)) & (h["region"] == region)]
+    return h[(h["label"] == stage_label(stage)) & (h["region"] == region)]
 
 
 def top_bin(h: pd.DataFrame) -> float:
@@ -83,17 +83,16 @@ def subsidiary_peak(t, run, stage):
     return (float(peak / floor) if floor > 0 else NAN), NAN, "zeta_hist"
 
 
-def _interval(frame: pd.DataFrame, run: str, stage: str) -> pd.DataFrame:
-    if not len(frame):
-        return frame
-    mine = frame[frame["run"] == run]
+def _interval(mine: pd.DataFrame, stage: str) -> pd.DataFrame:
+    if not len(mine):
+        return mine
     if stage == "relax":
         return mine[mine["interval"] == "move_wall -> relax"]
     return mine[mine["interval"].str.endswith("-> move_wall")]
 
 
 def ring_dz(t: Tables, run: str, stage: str, ring: str) -> float:
-    m = _interval(t.frames.get("dz_map", pd.DataFrame()), run, stage)
+    m = _interval(t.of("dz_map", run), stage)
     radius = t.meta.loc[run, "radius"]
     lo, hi = (0.0, radius / 2) if ring == "centre" else (radius + RINGS[ring][0], radius + RINGS[ring][1])
     sel = m[(m["r_lo"] >= lo - 1e-9) & (m["r_hi"] <= hi + 1e-9) & (m["n"] > 0)] if len(m) else m
@@ -109,7 +108,7 @@ def ring_lead(t, run, stage, ring):
 
 
 def _stats(t: Tables, run: str, stage: str, column: str) -> float:
-    return last_value(_interval(t.frames.get("dz_stats", pd.DataFrame()), run, stage), column)
+    return last_value(_interval(t.of("dz_stats", run), stage), column)
 
 
 def dz_max(t, run, stage):
