@@ -1,6 +1,7 @@
 """The radius trend of the original packing and the lead on claim 8 (issue 17), from run folders.
 
-    python -m granwall.study.radius runs/radius runs/paper-r10 runs/claim8-r5 -o results/radius
+    python -m granwall.study.radius runs/radius runs/paper-r10 --moves runs/paper-r10 runs/claim8-r5 \\
+        -o results/radius --update REPRODUCTION.md
 
 writes ``radius.csv`` (one row per original packing: the end of its settle), ``claim8.csv`` (one row
 per upward move at the end of its movement: the measured saturation stress over rho g R beside
@@ -40,10 +41,17 @@ def state_row(run, label: str, model: str) -> dict:
     stage = run.stage(label) or {}
     row = {"run": run.name, "state": label, "radius": setup.radius, "grains": setup.n_mobile,
            "seed": run.params.get("seed"), "wall_velocity": run.wall_velocity,
-           "quiescent": stage.get("quiescent"), "ke_pp": stage.get("ke_pp")}
+           "travel": 0.0 if run.move_time is None else run.wall_displacement(run.move_time),
+           "quiescent": stage.get("quiescent"), "verdict": stage.get("verdict"), "ke_pp": stage.get("ke_pp")}
     row |= mob.profile_summary(profile, setup, z0, model)
     row |= mob.wall_summary(contacts, profile, setup, z0, obs.ZetaRegions().middle)
     return row
+
+
+def moved(run) -> bool:
+    """Whether the run's wall movement has ended and its end state is on disk (the relax may still run)."""
+    stage = run.stage("move_wall") or {}
+    return stage.get("end_step") is not None and run.file("move_wall", "atoms.dump").exists()
 
 
 def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -51,12 +59,10 @@ def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:
     packings, moves = [], []
     for outdir in outdirs:
         for run in discover_runs(Path(outdir)):
-            if run.status != "done":
-                continue
-            if run.kind == "packing":
+            if run.kind == "packing" and run.status == "done":
                 packings.append(state_row(run, "settle", "vanel_clement"))
-            elif (run.wall_velocity or 0) > 0:
-                moves.append(state_row(run, "move_wall", "janssen"))
+            elif (run.wall_velocity or 0) > 0 and moved(run):
+                moves.append(state_row(run, "move_wall", "janssen") | {"run_status": run.status})
     return pd.DataFrame(packings), claim8(pd.DataFrame(moves))
 
 
@@ -75,7 +81,57 @@ def trend(packings: pd.DataFrame) -> pd.DataFrame:
     """The packings grouped by radius: n pours, and mean and standard deviation of each quantity."""
     grouped = packings.groupby("radius")[TREND]
     out = grouped.mean().add_suffix("_mean").join(grouped.std().add_suffix("_std"))
-    return out.assign(pours=packings.groupby("radius").size()).reset_index()
+    settled = packings["verdict"].isin(["quiescent", "rattlers"])
+    return out.assign(pours=packings.groupby("radius").size(),
+                      unsettled=(~settled).groupby(packings["radius"]).sum()).reset_index()
+
+
+def _cell(mean: float, std: float, digits: int = 3) -> str:
+    """'mean +/- std' (std over the pours; the mean alone for one pour)."""
+    if not math.isfinite(mean):
+        return "-"
+    return f"{mean:.{digits}g}" + (f" +/- {std:.2g}" if math.isfinite(std) else "")
+
+
+def markdown(table: pd.DataFrame) -> str:
+    """The trend table as Markdown: one row per radius, mean +/- standard deviation over the pours."""
+    head = "| R (d) | pours | " + " | ".join(n.replace("_", " ") for n in TREND) + " |"
+    rows = [head, "|" + "---|" * (len(TREND) + 2)]
+    for _, r in table.iterrows():
+        cells = [_cell(r[f"{n}_mean"], r[f"{n}_std"]) for n in TREND]
+        pours = f"{int(r['pours'])}" + (f" ({int(r['unsettled'])} not settled)" if r["unsettled"] else "")
+        rows.append(f"| {r['radius']:g} | {pours} | " + " | ".join(cells) + " |")
+    paper = " | ".join(f"{PAPER_R10[n]:g}" if n in PAPER_R10 else "" for n in TREND)
+    return "\n".join(rows + [f"| 10 (paper) | | {paper} |"]) + "\n"
+
+
+#: The paper's minimum saturation stress over rho g R at R = 10 d (REPRODUCTION.md section 1, derived).
+PAPER_MIN_SCALED = (0.92, 0.96)
+
+
+def claim8_markdown(moves: pd.DataFrame) -> str:
+    """The claim-8 table: per upward move, the measured band stress beside Janssen's with mu_w M."""
+    paper = sum(PAPER_MIN_SCALED) / 2.0
+    rows = ["| R (d) | v_s (d/tau) | travel (d) | wall zeta mean | M | K at the wall | sigma / (rho g R) measured "
+            "| Janssen 1 / (2 K mu_w M) | Janssen at M = 1 | M the paper's 0.92-0.96 needs at this K |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in moves.sort_values(["radius", "wall_velocity"]).iterrows():
+        needed = 1.0 / (2.0 * r["K_wall"] * 0.5 * paper)
+        rows.append(f"| {r['radius']:g} | {r['wall_velocity']:g} | {r.get('travel', math.nan):.2g} "
+                    f"| {r['wall_zeta_mean']:.3f} | {r['mobilisation']:.3f} +/- {r['mobilisation_err']:.3f} "
+                    f"| {r['K_wall']:.3f} +/- {r['K_wall_err']:.3f} | {r['sigma_band_scaled']:.3f} "
+                    f"| {r['janssen_pred_scaled']:.3f} | {r['janssen_full_mobilisation']:.3f} | {needed:.2f} |")
+    return "\n".join(rows) + "\n"
+
+
+def update_markdown(path: Path, name: str, table: str) -> None:
+    """Rewrite the block between ``<!-- name:begin -->`` and ``<!-- name:end -->`` of ``path``."""
+    text = path.read_text()
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    if begin not in text or end not in text:
+        raise SystemExit(f"{path}: no {begin} ... {end} block to update")
+    head, rest = text.split(begin, 1)
+    path.write_text(head + begin + "\n" + table + end + rest.split(end, 1)[1])
 
 
 def plot(packings: pd.DataFrame, path: Path) -> None:
@@ -88,11 +144,14 @@ def plot(packings: pd.DataFrame, path: Path) -> None:
     fig, axes = plt.subplots(2, 4, figsize=(13, 6), constrained_layout=True)
     means = packings.groupby("radius")[TREND].mean()
     for ax, name in zip(axes.ravel(), TREND):
-        ax.plot(packings["radius"], packings[name], "o", mfc="none", color="0.5", label="each pour")
+        err = packings.get(f"{name}_err")
+        ax.errorbar(packings["radius"], packings[name], yerr=err, fmt="o", mfc="none", color="0.5", capsize=2,
+                    label="each pour (+/- its standard error)")
         ax.plot(means.index, means[name], "-s", color="C0", label="mean")
         if name in PAPER_R10:
             ax.plot([10.0], [PAPER_R10[name]], "*", ms=14, color="C3", label="paper, R = 10 d")
         ax.set_xlabel("R (d)")
+        ax.set_xlim(2.5, 10.5)
         ax.set_title(name.replace("_", " "), fontsize=10)
     axes[0, 0].legend(fontsize=8, loc="best")
     fig.suptitle("Original packing, middle of the pile (0.25-0.75 of its height): against the radius")
@@ -102,16 +161,26 @@ def plot(packings: pd.DataFrame, path: Path) -> None:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("outdirs", nargs="+", type=Path)
+    parser.add_argument("outdirs", nargs="+", type=Path, help="outdirs whose original packings make the trend")
+    parser.add_argument("--moves", nargs="*", type=Path, default=None,
+                        help="outdirs whose upward moves make the claim-8 table (default: the trend's outdirs)")
     parser.add_argument("-o", "--out", type=Path, required=True)
+    parser.add_argument("--update", type=Path, help="rewrite the radius and claim8 blocks of this Markdown file")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     packings, moves = collect(args.outdirs)
+    if args.moves is not None:
+        moves = collect(args.moves)[1]
     packings.to_csv(args.out / "radius.csv", index=False, float_format="%.6g")
     moves.to_csv(args.out / "claim8.csv", index=False, float_format="%.6g")
     if not packings.empty:
-        trend(packings).to_csv(args.out / "radius_trend.csv", index=False, float_format="%.6g")
+        table = trend(packings)
+        table.to_csv(args.out / "radius_trend.csv", index=False, float_format="%.6g")
+        (args.out / "radius_trend.md").write_text(markdown(table))
         plot(packings, args.out / "radius_trend.png")
+    if args.update:
+        update_markdown(args.update, "radius", (args.out / "radius_trend.md").read_text())
+        update_markdown(args.update, "claim8", claim8_markdown(moves))
     print(f"{len(packings)} packing(s), {len(moves)} upward move(s) -> {args.out}")
 
 
