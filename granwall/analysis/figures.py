@@ -12,6 +12,8 @@ import textwrap
 from pathlib import Path
 
 import matplotlib
+import matplotlib.cm  # noqa: F401 - ScalarMappable for the colour bars
+import matplotlib.colors  # noqa: F401
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -73,27 +75,113 @@ def snapshot(panels: list[tuple[str, object]], initial, radius: float, stem: Pat
     return save(fig, stem)
 
 
+#: The paper's landmarks of wall travel (d) for the profiles during the movement (Figs. 2, 3, 7).
+LANDMARKS = (0.0, 0.1, 0.3, 0.6, 1.6, 5.0)
+#: A legend with more entries than this covers the plot: the series are drawn by colour instead.
+MAX_LEGEND = 10
+
+
 def profiles(curves: list[dict], stem: Path, title: str = "", base_top: float | None = None) -> list[Path]:
+    """Figs. 2-5, 7 (profiles_figure), saved."""
+    return save(profiles_figure(curves, title, base_top), stem)
+
+
+def profiles_figure(curves: list[dict], title: str = "", base_top: float | None = None):
     """Figs. 2-5, 7: sigma_zz against z. Each curve: {z, sigma_zz, label} and optional ``fit``
     {model: ProfileFit} with ``fit_model`` naming the one to draw (default "janssen"; None: none):
     Janssen dotted, Vanel-Clement dashed, over the fitted range, its parameters +- standard errors
     in the legend; an undetermined fit (fits.undetermined_params) is named, not drawn. The frozen
-    base (z < base_top, d) is grey."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    base (z < base_top, d) is grey. Curves with source "series" and a ``travel`` (d) are the
+    movement's: those nearest the paper's LANDMARKS are drawn coloured by travel (a colour bar, no
+    legend entries), and the whole series as a map of sigma_zz over z and travel beside them. The
+    legend (stage ends and fits) sits below the axes, never over the data."""
+    series = [c for c in curves if c.get("source") == "series" and c.get("travel") is not None]
+    others = [c for c in curves if not (c.get("source") == "series" and c.get("travel") is not None)]
+    fig, axes = plt.subplots(1, 2 if series else 1, figsize=(11.5 if series else 6.4, 5.2), squeeze=False)
+    ax = axes[0][0]
     if base_top:
         ax.axvspan(0, base_top, color="0.9", zorder=0)
-    for c in curves:
+    for c in others:
         line, = ax.plot(c["z"], c["sigma_zz"], marker="o", ms=2.5, lw=1, label=c["label"])
         model = c.get("fit_model", "janssen")
         fit = (c.get("fit") or {}).get(model) if model else None
         if isinstance(fit, fits.ProfileFit):
             _draw_fit(ax, fit, line.get_color())
+    if series:
+        _landmarks(fig, ax, series)
+        _series_map(fig, axes[0][1], series, base_top)
     ax.set_xlabel(Z_LABEL)
     ax.set_ylabel(SIGMA_LABEL)
     ax.set_ylim(bottom=0)
-    ax.set_title(title, fontsize=10)
-    ax.legend(fontsize=6.5)
-    return save(fig, stem)
+    panel_title(ax, title, 10)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
+    return fig
+
+
+def _travel_norm(series: list[dict]):
+    travels = np.array([abs(c["travel"]) for c in series], dtype=float)
+    floor = max(travels[travels > 0].min(), 1e-4) if (travels > 0).any() else 1e-4
+    return matplotlib.colors.LogNorm(vmin=floor, vmax=max(travels.max(), floor * 10)), np.maximum(travels, floor)
+
+
+def landmark_curves(series: list[dict]) -> list[dict]:
+    """The series profile nearest each landmark travel the movement reaches (|travel|, d), each once."""
+    travels = np.array([abs(c["travel"]) for c in series], dtype=float)
+    picked: list[int] = []
+    for mark in LANDMARKS:
+        if mark <= travels.max() * 1.05:
+            i = int(np.argmin(np.abs(travels - mark)))
+            picked += [] if i in picked else [i]
+    return [series[i] for i in picked]
+
+
+def _landmarks(fig, ax, series: list[dict]) -> None:
+    norm, _ = _travel_norm(series)
+    cmap = plt.get_cmap("viridis")
+    for c in landmark_curves(series):
+        ax.plot(c["z"], c["sigma_zz"], lw=1.2, color=cmap(norm(max(abs(c["travel"]), norm.vmin))))
+    bar = fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, pad=0.02)
+    bar.set_label(r"during the movement: wall travel $\Delta z$ ($d$), at " +
+                  ", ".join(f"{m:g}" for m in LANDMARKS), fontsize=7)
+
+
+def _series_map(fig, ax, series: list[dict], base_top: float | None) -> None:
+    """sigma_zz over travel (log axis: the drop is fast) and z, every profile of the movement."""
+    _, travels = _travel_norm(series)
+    order = np.argsort(travels)
+    z = np.asarray(series[order[0]]["z"], dtype=float)
+    grid = np.array([np.interp(z, np.asarray(series[i]["z"], float), np.asarray(series[i]["sigma_zz"], float),
+                               left=np.nan, right=np.nan) for i in order])
+    mesh = ax.pcolormesh(travels[order], z, grid.T, shading="nearest", cmap="magma")
+    ax.set_xscale("log")
+    for mark in LANDMARKS[1:]:
+        if mark <= travels.max() * 1.05:
+            ax.axvline(mark, color="w", lw=0.6, ls="--")
+    if base_top:
+        ax.axhspan(0, base_top, color="0.8")
+    ax.set_xlabel(r"wall travel $\Delta z$ ($d$)")
+    ax.set_ylabel(Z_LABEL)
+    panel_title(ax, "the whole movement (dashed: the landmarks)", 9)
+    fig.colorbar(mesh, ax=ax, pad=0.02).set_label(SIGMA_LABEL, fontsize=8)
+
+
+def legend_problems(fig) -> list[str]:
+    """What makes a figure's legends unreadable: more than MAX_LEGEND entries, or a legend over
+    the plotted area of any axes (display coordinates, after drawing)."""
+    fig.canvas.draw()
+    problems = []
+    panels = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        n = len(legend.get_texts())
+        if n > MAX_LEGEND:
+            problems.append(f"legend of {n} entries (> {MAX_LEGEND})")
+        box = legend.get_window_extent()
+        problems += [f"legend over the axes '{a.get_title()[:40]}'" for a in panels if box.overlaps(a.bbox)]
+    return problems
 
 
 FIT_STYLES = {"janssen": ":", "vanel_clement": "--"}

@@ -236,7 +236,7 @@ def _profile_figures(c, name: str, ends: dict, folder: Path, tag: str, title: st
         text = (f"{label} end{flag_mark(c, name, label)}" if source == "stage"
                 else f"t = {t:.3g} $\\tau$, $\\Delta z$ = {travel:.3g} $d$")
         curves.append(dict(z=g["z"], sigma_zz=g["sigma_zz"], force_stress=g["force_stress"],
-                           force_balance=g["force_balance"], label=text, source=source,
+                           force_balance=g["force_balance"], label=text, source=source, travel=travel,
                            fit=ends[label][2] if source == "stage" and label in ends else None, fit_model=model))
     base = c.setups[name].base_top
     number = figure_number(c, name)

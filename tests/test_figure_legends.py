@@ -1,0 +1,60 @@
+"""Figures a reader can read: the profiles of a long movement series (the report's fig02 of a
+paper-small run has 240-1,200 of them) are drawn at the paper's landmarks of travel, coloured by
+travel, with the whole series as a map; no legend has more than figures.MAX_LEGEND entries or lies
+over plotted data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granwall.analysis import figures
+
+Z = np.arange(2.5, 86.0, 1.0)
+
+
+def janssen(length: float) -> np.ndarray:
+    """A Janssen profile (mg/d^2) of a pile topped at 86 d, rho g = 1.13 mg/d^3."""
+    return 1.13 * length * (1.0 - np.exp(-(86.0 - Z) / length))
+
+
+def long_series(n: int = 1200, travel: float = 5.0) -> list[dict]:
+    """The curves the report builds for one upward run: its original packing, ``n`` series profiles
+    over ``travel`` d (the stress dropping, then rising), the two stage ends."""
+    curves = [dict(z=Z, sigma_zz=janssen(27.0), label="original packing (packing-x: settle end)", source="original")]
+    for t in np.linspace(4e-4, travel, n):
+        curves.append(dict(z=Z, sigma_zz=janssen(6.5 + 20.0 * np.exp(-t / 0.05) + 0.8 * t),
+                           label=f"t = {t * 100:.3g} tau, dz = {t:.3g} d", source="series", travel=float(t)))
+    curves += [dict(z=Z, sigma_zz=janssen(11.0), label="move_wall end", source="stage"),
+               dict(z=Z, sigma_zz=janssen(13.0), label="relax end", source="stage")]
+    return curves
+
+
+@pytest.mark.parametrize("travel", [0.3, 5.0])
+def test_a_long_series_leaves_a_readable_legend(travel):
+    fig = figures.profiles_figure(long_series(travel=travel), "Fig. 2 style: a long run name_v+0.01_dz5", 2.0)
+    assert figures.legend_problems(fig) == []
+    ax = fig.axes[0]
+    assert len(ax.get_legend().get_texts()) == 3                   # original, end of move, relaxed
+    landmarks = [m for m in figures.LANDMARKS if m <= travel * 1.05]
+    assert len(ax.get_lines()) == 3 + len(landmarks)               # one series line per landmark reached
+    labels = [a.get_label() for a in fig.axes]
+    assert labels.count("<colorbar>") == 2                         # travel and sigma_zz
+    assert fig.axes[1].get_xscale() == "log"                       # the map: the drop is fast
+
+
+def test_the_landmarks_are_the_nearest_profiles():
+    picked = figures.landmark_curves(long_series(n=251, travel=5.0)[1:-2])
+    assert [round(c["travel"], 2) for c in picked] == [0.0, 0.1, 0.3, 0.6, 1.6, 5.0]
+
+
+def test_the_check_fails_on_a_legend_with_too_many_entries_or_over_the_data():
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    for i in range(figures.MAX_LEGEND + 5):
+        ax.plot(Z, janssen(5.0 + i), label=f"profile {i}")
+    ax.legend()
+    problems = figures.legend_problems(fig)
+    plt.close(fig)
+    assert any("entries" in p for p in problems) and any("over the axes" in p for p in problems)
