@@ -58,3 +58,19 @@ def test_the_check_fails_on_a_legend_with_too_many_entries_or_over_the_data():
     problems = figures.legend_problems(fig)
     plt.close(fig)
     assert any("entries" in p for p in problems) and any("over the axes" in p for p in problems)
+
+
+def test_many_runs_keep_one_entry_each_and_the_fits_out_of_the_legend():
+    """fig04: a curve per run, each with its fit: the fits' entries go, the runs' stay (below the axes)."""
+    from granwall.analysis import fits
+
+    curves = []
+    for i in range(9):
+        sigma = janssen(8.0 + i)
+        fit = fits.fit_janssen(Z, sigma, z0=86.0, rho_g=1.13, radius=5.0, mu_wall=0.5)
+        curves.append(dict(z=Z, sigma_zz=sigma, label=f"run {i}", fit={"janssen": fit}, fit_model="janssen"))
+    fig = figures.profiles_figure(curves, "Fig. 4 style", 2.0)
+    assert figures.legend_problems(fig) == []
+    legend = fig.axes[0].get_legend()
+    assert [t.get_text() for t in legend.get_texts()] == [f"run {i}" for i in range(9)]
+    assert "fit" in legend.get_title().get_text()

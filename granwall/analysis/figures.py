@@ -114,8 +114,15 @@ def profiles_figure(curves: list[dict], title: str = "", base_top: float | None 
     ax.set_ylabel(SIGMA_LABEL)
     ax.set_ylim(bottom=0)
     panel_title(ax, title, 10)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
+    handles, labels = ax.get_legend_handles_labels()
+    note = None
+    if len(labels) > MAX_LEGEND:      # many runs (fig04): the fits' parameters stay in fig05 and the fits table
+        kept = [(h, t) for h, t in zip(handles, labels) if not t.startswith(("Janssen fit", "Vanel-Clement fit"))]
+        note = "dotted / dashed: each curve's fit (parameters: fig05_fits_<run>, fits table)" if len(kept) < len(labels) else None
+        handles, labels = [h for h, _ in kept], [t for _, t in kept]
+    if handles:
+        ax.legend(handles, labels, fontsize=6.5, loc="upper left", bbox_to_anchor=(0.0, -0.13),
+                  ncol=3 if len(labels) > 6 else 2, frameon=False, title=note, title_fontsize=6.5)
     return fig
 
 
