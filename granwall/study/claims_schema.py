@@ -90,7 +90,8 @@ class Test:
             return f"(>= {self.tol:.0%} of the states < {self.hi:g})"
         if k == "anticorrelated":
             return f"(rank correlation with {self.other} <= -0.5)"
-        return f"({'falls' if k == 'decreasing' else 'rises'} as {self.over.replace('abs_', '|') } rises)"
+        over = {"wall_velocity": "v_s", "abs_travel": "|travel|"}.get(self.over, self.over)
+        return f"({'falls' if k == 'decreasing' else 'rises'} as {over} rises)"
 
 
 @dataclass(frozen=True)
