@@ -38,7 +38,7 @@ def test_small_fill_settles_or_reports_the_cap(small_run):
     packing = manifest(out / camp.runs[0].packing_folder)
     assert packing["status"] == "done"
     settle = next(s for s in packing["stages"] if s["label"] == "settle")
-    assert settle["quiescent"] == (settle["ke_pp"] <= 1e-8)  # reached, or honestly reported
+    assert settle["quiescent"] == (settle["ke_pp"] <= 1e-8 or settle["verdict"] == "rattlers")  # or reported
     assert packing["not_quiescent"] == ([] if settle["quiescent"] else ["settle"])
     assert packing["versions"]["lammps"] == 20250722
     fill = next(s for s in packing["stages"] if s["label"] == "fill")

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from granwall.analysis import fits
+from granwall.model.physics import overlap_flag
 
 GRAIN_VOLUME_FACTOR = math.pi / 6.0  # volume of a sphere of diameter d, in d^3
 
@@ -21,7 +22,7 @@ GRAIN_VOLUME_FACTOR = math.pi / 6.0  # volume of a sphere of diameter d, in d^3
 @dataclass(frozen=True)
 class Setup:
     """What the observables need of a scene: radius R, slab dz, base top (d), grain mass (m),
-    diameter (d), friction coefficients, mobile grain count and g (d/tau^2)."""
+    diameter (d), friction coefficients, mobile grain count, g (d/tau^2) and the contact model."""
 
     radius: float
     slab: float = 1.0
@@ -32,13 +33,15 @@ class Setup:
     mu_wall: float = 0.5
     n_mobile: int | None = None
     g: float = 1.0
+    contact_model: str = "hooke"
 
     @classmethod
     def from_run(cls, run) -> "Setup":
         """The Setup of a granwall.analysis.readers.Run."""
         count = run.params.get("particles", {}).get("count")
         return cls(run.radius, run.slab, run.base_top, run.grain_mass, run.diameter, run.mu,
-                   run.mu_wall, None if count is None else int(count))
+                   run.mu_wall, None if count is None else int(count),
+                   contact_model=str(run.params.get("contact", {}).get("model", "hooke")))
 
     @property
     def area(self) -> float:
@@ -153,19 +156,19 @@ def near_base_stress(profile: pd.DataFrame, setup: Setup, band: float = 3.0) -> 
             "sigma_hydrostatic": setup.weight / setup.area}
 
 
-#: Validity limits: largest overlap (fraction of d), closure rms (fraction of the weight), and
-#: the near-base stress or base load above which the base, not the pile's weight, sets the profile.
-OVERLAP_LIMIT = 0.01
+#: Validity limits: closure rms (fraction of the weight), and the near-base stress or base load
+#: above which the base, not the pile's weight, sets the profile (the overlap's: physics.overlap_limit).
 CLOSURE_LIMIT = 0.05
 BASE_DOMINANCE = 1.5
 
 
 def validity_flags(balance: dict | None = None, stress: dict | None = None, fitted: dict | None = None,
-                   overlap: float | None = None, diameter: float = 1.0, log_flags: list | None = None) -> list[str]:
+                   overlap: float | None = None, diameter: float = 1.0, log_flags: list | None = None,
+                   model: str = "hooke") -> list[str]:
     """Reasons not to take a profile's numbers as results (empty list: none), one line each:
 
-    * ``overlap`` (d, the largest contact overlap of the state) above OVERLAP_LIMIT x d: the
-      Hookean contact is outside its range for that load;
+    * ``overlap`` (d, the largest contact overlap of the state) above the contact ``model``'s
+      range (granwall.model.physics.overlap_limit: 1 % of d for Hooke, 7.4 % for Hertz);
     * ``balance["closure_rms"]`` (closure) above CLOSURE_LIMIT: stress and weight disagree;
     * dominated by the base: ``stress["sigma_bottom"]`` above BASE_DOMINANCE x the hydrostatic
       stress N m g / pi R^2, or ``balance["base_load"] + balance["floor_load"]`` above
@@ -174,25 +177,26 @@ def validity_flags(balance: dict | None = None, stress: dict | None = None, fitt
       its value: undetermined;
     * ``log_flags``: what the run's log says (granwall.execute.monitor.run_flags), passed on."""
     flags = list(log_flags or [])
-    if overlap is not None and math.isfinite(overlap) and overlap > OVERLAP_LIMIT * diameter:
-        flags.append(f"largest overlap {overlap:.3g} d > {OVERLAP_LIMIT:g} d: Hookean contacts out of range")
+    if (flag := overlap_flag(overlap, model, diameter)) and not any(flag in f for f in flags):
+        flags.append(flag)
     balance, stress = balance or {}, stress or {}
     rms = balance.get("closure_rms", math.nan)
     if rms is not None and math.isfinite(rms) and rms > CLOSURE_LIMIT:
-        flags.append(f"force-balance closure rms {rms:.3g} > {CLOSURE_LIMIT:g} of the weight")
+        flags.append(f"force-balance closure rms {rms:.3g} > {CLOSURE_LIMIT:g} of the weight; affects sigma_zz "
+                     "and its fits (stress and weight disagree)")
     bottom, hydro = stress.get("sigma_bottom", math.nan), stress.get("sigma_hydrostatic", math.nan)
     if math.isfinite(bottom) and math.isfinite(hydro) and bottom > BASE_DOMINANCE * hydro:
         flags.append(f"dominated by the base: sigma_zz near the base {bottom:.3g} mg/d^2 > {BASE_DOMINANCE:g} x "
-                     f"the hydrostatic {hydro:.3g} mg/d^2")
+                     f"the hydrostatic {hydro:.3g} mg/d^2; affects sigma_zz, the fits and the wall share")
     support = balance.get("base_load", math.nan) + np.nan_to_num(balance.get("floor_load", 0.0))
     weight = balance.get("weight", math.nan)
     if math.isfinite(support) and math.isfinite(weight) and support > BASE_DOMINANCE * weight:
         flags.append(f"dominated by the base: base + floor carry {support:.3g} mg > {BASE_DOMINANCE:g} x "
-                     f"the weight {weight:.3g} mg")
+                     f"the weight {weight:.3g} mg; affects sigma_zz, the fits and the wall share")
     for model, fit in (fitted or {}).items():
         if undetermined(fit):
             flags.append(f"{model} fit undetermined: l = {fit.params['janssen_length']:.3g} "
-                         f"+- {fit.stderr['janssen_length']:.3g} d")
+                         f"+- {fit.stderr['janssen_length']:.3g} d; affects that fit's l and kappa only")
     return flags
 
 

@@ -218,8 +218,9 @@ def flag_blocks(frames: dict, flagged: dict) -> list[tuple]:
     n_warn = 0 if warnings is None else len(warnings)
     n_damaged = 0 if damaged is None else len(damaged)
     out = [("h2", "Flags, warnings and damaged files"),
-           ("box", f"{len(flagged)} of {n_states} stage-end states flagged (their numbers carry the mark below: an "
-                   "artefact until explained, not a result); "
+           ("box", f"{len(flagged)} of {n_states} stage-end states flagged (their numbers carry the mark below; each "
+                   "reason says which numbers it affects, the others stand; a stage quiescent but for free "
+                   "rattlers is not flagged: provenance counts them); "
                    f"{len(fit_only)} more with only an undetermined fit; {n_warn} LAMMPS warning lines in "
                    f"{0 if not n_warn else warnings['run'].nunique()} runs; {n_damaged} damaged files; "
                    f"{len(not_done)} runs not done.")]

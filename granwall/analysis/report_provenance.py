@@ -13,6 +13,7 @@ from datetime import datetime
 import pandas as pd
 
 import granwall
+from granwall.runfolder import quiescence_words
 from granwall.runfolder.identity import git_commit  # noqa: F401 - re-exported
 
 REFERENCE = ("J. W. Landry and G. S. Grest, “Granular packings with moving side walls”, "
@@ -80,7 +81,7 @@ def stages_run(manifest: dict) -> str:
     for s in manifest.get("stages") or []:
         text = f"{s.get('label')} to t = {_num(round(float(s.get('time', 0.0)), 4))} τ"
         if s.get("ke_pp") is not None:
-            text += f", E_k = {s['ke_pp']:.3g} mgd ({'quiescent' if s.get('quiescent') else 'NOT quiescent'})"
+            text += f", E_k = {s['ke_pp']:.3g} mgd ({(quiescence_words(s) or 'not quiescent').replace('not quiescent', 'NOT quiescent')})"
         if s.get("travel"):
             text += f", Δz = {_num(round(float(s['travel']), 6))} d"
         parts.append(text)

@@ -18,7 +18,7 @@ import pandas as pd
 from granwall.analysis import fits as fitting
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
-from granwall.runfolder import DamagedFile
+from granwall.runfolder import DamagedFile, quiescence_words
 
 TABLES = ["runs", "profiles", "force_balance", "heights", "fits", "zeta_hist", "zeta_summary",
           "dz_stats", "dz_hist", "dz_map", "validity", "warnings", "damaged"]
@@ -153,12 +153,11 @@ def analyze_validity(run: Run, setup: obs.Setup, c: Collector) -> None:
         balance = next((r for r in c.rows["force_balance"] if match(r)), {})
         heights = next((r for r in c.rows["heights"] if match(r)), {})
         overlap = stage_overlap(run, label, c)
-        flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags)
+        flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags, setup.contact_model)
         state = run.stage(label) or {}
         if state.get("quiescent") is False:
-            ke, limit = state.get("ke_pp"), state.get("threshold")
-            flags.append(f"{label} not quiescent: E_k = {ke if ke is not None else math.nan:.3g} mgd per grain > "
-                         f"the threshold {limit if limit is not None else math.nan:.3g} mgd")
+            flags.append(f"{label} {quiescence_words(state)}: affects sigma_zz, the fits, zeta and the wall share "
+                         "(a packing still moving, not at rest)")
         c.add("validity", dict(run=run.name, label=label, max_overlap=overlap, n_flags=len(flags),
                                flags="; ".join(flags)))
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from granwall.deck import liggghts
+from granwall.model.physics import overlap_flag
 
 _MARK = re.compile(r"^GRANWALL-STAGE (begin|end) (\S+) (.*)$")
 _DONE = re.compile(r"^GRANWALL-DONE step (\d+)")
@@ -30,8 +31,6 @@ _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d
 _ERROR = re.compile(r"^(ERROR(?: on proc \d+)?: .*)$")
 _BASE = re.compile(r"^GRANWALL-BASE (.*)$")
 _WARNING = re.compile(r"^(WARNING(?: on proc \d+)?: .*?)\s*$")
-#: A contact whose overlap exceeds this fraction of d is outside the Hookean model's range.
-OVERLAP_LIMIT = 0.01
 _THERMO_HEAD = re.compile(r"^\s*Step\s+Time\s")
 
 
@@ -72,8 +71,8 @@ class StageRecord:
                "matom_steps_per_s": round(self.atom_steps / self.loop_seconds / 1e6, 3) if self.loop_seconds else None}
         extras = {k: v for k, v in self.end.items() if k != "step"}
         out.update(extras)
-        if "threshold" in self.end and ke is not None:
-            out["quiescent"] = ke <= self.end["threshold"]
+        if "threshold" in self.end and ke is not None:  # only free rattlers moving is quiescent (docs/rattlers.md)
+            out["quiescent"] = ke <= self.end["threshold"] or self.end.get("verdict") == "rattlers"
         return out
 
 
@@ -188,11 +187,11 @@ class LogFollower:
         return self.state
 
 
-def run_flags(state: LogState, diameter: float = 1.0) -> list[str]:
+def run_flags(state: LogState, diameter: float = 1.0, model: str = "hooke") -> list[str]:
     """Reasons, from the log alone, not to take a run's numbers as results (empty: none):
     an incomplete base, mobile grains under the base top at a stage end (in a base meant to be
-    closed), and an overlap above OVERLAP_LIMIT x d in the state a stage ends in (the Hookean
-    contact is then outside its range for that load). One line each, naming the value and the
+    closed), and an overlap above the contact ``model``'s range (physics.overlap_limit) in the
+    state a stage ends in. Each names the value, the limit and the numbers it affects. One line each, naming the value and the
     limit. A motion run's log has no base line: pass its packing's state for that part."""
     flags = []
     base = state.base
@@ -202,9 +201,8 @@ def run_flags(state: LogState, diameter: float = 1.0) -> list[str]:
     for label, values in state.floor().items():
         under = values.get("under_base", 0) or 0
         if closed and under:
-            flags.append(f"{label}: {under:g} mobile grain(s) under the base top, which should be closed")
-        overlap = values.get("overlap_end")
-        if isinstance(overlap, float) and overlap > OVERLAP_LIMIT * diameter:
-            flags.append(f"{label}: largest overlap {overlap:.3g} d exceeds {OVERLAP_LIMIT:g} d "
-                         f"({overlap / diameter:.1%} of d): Hookean contacts out of range")
+            flags.append(f"{label}: {under:g} mobile grain(s) under the base top, which should be closed; affects the "
+                         "base load and sigma_zz near the base")
+        if flag := overlap_flag(values.get("overlap_end"), model, diameter):
+            flags.append(f"{label}: {flag}")
     return flags

@@ -181,7 +181,7 @@ def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Mani
     changes = dict(stages=stages, finished=now(), pid=None, wall_seconds=round(seconds + m.earlier_wall_seconds, 2),
                    not_quiescent=[s["label"] for s in stages if s.get("quiescent") is False],
                    warnings=merged.warnings, base=merged.base or None,
-                   flags=run_flags(merged, folder.params().particles.diameter))
+                   flags=run_flags(merged, folder.params().particles.diameter, folder.params().contact.model))
     if rc == 0 and state.done:
         return folder.update(status="done", outputs=folder.record_outputs(), **changes)
     stage = state.current.label if state.current and not state.current.done else "setup"

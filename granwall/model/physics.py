@@ -227,3 +227,38 @@ def concave_radius(particle_radius: float, wall_radius: float) -> float:
     1/R_eff = 1/r - 1/R, larger than r, so the concave wall is stiffer than a flat one.
     """
     return particle_radius * wall_radius / (wall_radius - particle_radius)
+
+
+#: The Hookean range: a contact is in range while its overlap stays <= 1 % of d, i.e. while it
+#: carries at most HOOKE_OVERLAP x kn d (2,000 mg, ~2,000 grain weights, at the paper's kn).
+HOOKE_OVERLAP = 0.01
+
+
+def overlap_limit(model: str, diameter: float = 1.0) -> float:
+    """Largest overlap (d) at which a grain-grain contact of ``model`` is in its range.
+
+    Hooke: HOOKE_OVERLAP x d. Hertz carries the same rule over as a load: a contact is in range
+    while it carries at most HOOKE_OVERLAP x kn d^2 (kn in mg/d^2; the same 2,000 mg at the
+    paper's kn). With F = kn sqrt(R_eff delta) delta and R_eff = d/4 for two equal grains, that
+    load is reached at delta = (HOOKE_OVERLAP / sqrt(R_eff/d))^(2/3) d = 0.0737 d, whatever kn;
+    there the contact radius a = sqrt(R_eff delta) = 0.136 d (a / r = 0.27), still a small
+    contact as Hertz's theory assumes. docs/contacts.md derives it."""
+    if model == "hertz":
+        return (HOOKE_OVERLAP / math.sqrt(0.25)) ** (2.0 / 3.0) * diameter
+    return HOOKE_OVERLAP * diameter
+
+
+def overlap_flag(overlap: float, model: str, diameter: float = 1.0) -> str | None:
+    """The flag of a state whose largest overlap (d) is outside ``model``'s range, else None."""
+    limit = overlap_limit(model, diameter)
+    if not (isinstance(overlap, (int, float)) and math.isfinite(overlap) and overlap > limit):
+        return None
+    return (f"largest overlap {overlap:.3g} d > {limit:.3g} d ({overlap / diameter:.1%} of d): {model} contacts out "
+            f"of range; affects the contact forces, so sigma_zz, the fits, zeta and the wall share")
+
+
+def stiffness_for_overlap(model: str, kn: float, overlap: float, target: float) -> float:
+    """The kn (mg/d Hooke, mg/d^2 Hertz) at which an impact overlapping ``overlap`` (d) at
+    ``kn`` overlaps ``target`` instead: delta ~ kn^(-1/2) (Hooke), kn^(-2/5) (Hertz)."""
+    return kn * (overlap / target) ** (2.5 if model == "hertz" else 2.0)
+

@@ -162,8 +162,28 @@ def warnings(scene: Scene) -> list[str]:
     deepest = max(times, key=lambda t: t.max_overlap)
     d = scene.particles.diameter
     if deepest.max_overlap > MAX_IMPACT_OVERLAP * d:
+        c = scene.contact
+        kn = physics.stiffness_for_overlap(c.model, c.kn, deepest.max_overlap, MAX_IMPACT_OVERLAP * d)
+        unit = "mg/d^2" if c.model == "hertz" else "mg/d"
         out.append(f"a {deepest.kind} impact at {deepest.impact_speed:.3g} d/tau overlaps up to "
-                   f"{deepest.max_overlap:.3g} d (> {MAX_IMPACT_OVERLAP:g} d): contacts are soft for this pour height")
+                   f"{deepest.max_overlap:.3g} d (> {MAX_IMPACT_OVERLAP:g} d): contacts are soft for this pour "
+                   f"height; set contact.kn >= {kn:.3g} {unit} (then check the time step), or lower "
+                   "protocol.fill.height, or set protocol.fill.drop_height")
+    return out
+
+
+def sweep_notes(campaign: Campaign) -> list[str]:
+    """One line per sweep axis that pours one packing per value, with the way to pour once
+    where there is one (a wall friction: protocol.move_wall.mu_wall)."""
+    out = []
+    for axis, pours in campaign.packing_axes().items():
+        if not pours:
+            continue
+        text = f"  sweep: {axis} changes the packing, so each value pours its own packing"
+        if axis == "contact.mu_wall":
+            text += ("; to move every value from one packing, sweep protocol.move_wall.mu_wall (the motion's "
+                     "side-wall friction) instead")
+        out.append(text)
     return out
 
 
@@ -183,9 +203,12 @@ def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, sour
         lines.append(f"  {t.kind}: contact time {t.contact_time:.3g} tau = {t.steps_per_contact(scene.timestep):.0f} "
                      f"steps, restitution {t.restitution:.3f}, stable dt <= {t.critical_timestep:.3g} tau")
     lines += [f"  warning: {w}" for w in warnings(scene)]
+    lines += sweep_notes(campaign)
     for key, run in campaign.packings().items():
         stages, _ = split_protocol(run.scene)
-        lines.append(f"  packing-{key}: N = {run.scene.particles.count}, R = {run.scene.container.radius} d, "
+        label = campaign.packing_label(key)
+        lines.append(f"  packing-{key}{f' ({label})' if label else ''}: N = {run.scene.particles.count}, "
+                     f"R = {run.scene.container.radius} d, "
                      f"~{_duration(core_seconds(run.scene, stages, throughput, typical=True))}, "
                      f"at most ~{_duration(core_seconds(run.scene, stages, throughput))}")
     for run in campaign.runs:

@@ -9,8 +9,8 @@ analysis, study and batch only ask it. A damaged file makes that one run ``damag
 from granwall.runfolder.files import DamagedFile, RunFolderError
 from granwall.runfolder.folder import RunFolder
 from granwall.runfolder.identity import Identity, deck_commands, identity
-from granwall.runfolder.manifest import Manifest, RunFailure, StageResult
+from granwall.runfolder.manifest import Manifest, RunFailure, StageResult, quiescence_words
 from granwall.runfolder.outdir import Outdir
 
 __all__ = ["DamagedFile", "Identity", "Manifest", "Outdir", "RunFailure", "RunFolder", "RunFolderError",
-           "StageResult", "deck_commands", "identity"]
+           "StageResult", "deck_commands", "identity", "quiescence_words"]

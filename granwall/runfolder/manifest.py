@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from granwall.runfolder.identity import Identity
 
@@ -26,8 +26,47 @@ class StageResult(BaseModel):
     time: float = 0.0  # simulated time at the stage's end (tau)
     loop_seconds: float = 0.0
     matom_steps_per_s: float | None = None
-    quiescent: bool | None = None
+    quiescent: bool | None = None  # E_k per grain <= threshold, or only free rattlers move (verdict 'rattlers')
     travel: float = 0.0  # side-wall displacement since the packing (d) at the stage's end
+
+    @model_validator(mode="before")
+    @classmethod
+    def _rattlers_are_quiescent(cls, data):
+        """One meaning of 'quiescent': a stage whose only motion is free rattlers (verdict
+        'rattlers': the rest meets the criterion; each rattler touches at most one grain and
+        carries no load) is quiescent. Manifests written before that rule read the same way."""
+        if isinstance(data, dict) and data.get("verdict") == "rattlers" and data.get("quiescent") is False:
+            data = data | {"quiescent": True}
+        return data
+
+    @property
+    def n_rattlers(self) -> int:
+        """Rattlers left moving at the stage's end (0 when none or not a quiescence stage)."""
+        value = (self.model_extra or {}).get("rattlers")
+        return int(value) if isinstance(value, (int, float)) and (self.model_extra or {}).get("verdict") == "rattlers" else 0
+
+    def quiescence(self) -> str:
+        """'' for a stage without a criterion, else 'quiescent', 'quiescent (N rattler(s) ...)'
+        or 'not quiescent at its cap (E_k ... > ...)', the words status, manifest and report share."""
+        return quiescence_words(self.model_dump())
+
+
+def quiescence_words(stage: dict) -> str:
+    """The state a stage ended in (see StageResult.quiescence), from its manifest entry."""
+    if stage.get("quiescent") is None:
+        return ""
+    if stage.get("quiescent") is False:
+        ke, limit = stage.get("ke_pp"), stage.get("threshold")
+        return (f"not quiescent at its cap (E_k = {_g(ke)} > {_g(limit)} mgd per grain)")
+    if stage.get("verdict") == "rattlers" and stage.get("rattlers"):
+        n = int(stage["rattlers"])
+        return (f"quiescent, {n} rattler{'s' if n != 1 else ''} excluded (free grain{'s' if n != 1 else ''}, "
+                f"no load; the rest at E_k = {_g(stage.get('ke_pp_rest'))} mgd per grain)")
+    return "quiescent"
+
+
+def _g(value) -> str:
+    return f"{value:.3g}" if isinstance(value, (int, float)) else "?"
 
 
 class RunFailure(BaseModel):
@@ -81,6 +120,27 @@ class Manifest(BaseModel):
     warnings: list[str] = Field(default_factory=list)  # LAMMPS' WARNING lines, in order
     base: dict | None = None  # the frozen base as built: requested, placed, packing_fraction
     flags: list[str] = Field(default_factory=list)  # validity flags: why a result may not be trusted
+
+    @model_validator(mode="before")
+    @classmethod
+    def _not_quiescent_from_stages(cls, data):
+        """not_quiescent lists only stages that are not quiescent (a stage with only rattlers is)."""
+        if isinstance(data, dict) and data.get("not_quiescent") and data.get("stages"):
+            calm = {s.get("label") for s in data["stages"] if isinstance(s, dict)
+                    and s.get("verdict") == "rattlers"}
+            data = data | {"not_quiescent": [lb for lb in data["not_quiescent"] if lb not in calm]}
+        return data
+
+    def quiescence_note(self) -> str:
+        """What status shows: the stages not quiescent at their caps, and those quiescent with
+        rattlers (how many), e.g. 'not quiescent at cap: relax; quiescent with 1 rattler: settle'."""
+        parts = []
+        if self.not_quiescent:
+            parts.append("not quiescent at cap: " + ", ".join(self.not_quiescent))
+        rattling = [f"{s.label} ({s.n_rattlers})" for s in self.stages if s.quiescent and s.n_rattlers]
+        if rattling:
+            parts.append("quiescent with rattlers: " + ", ".join(rattling))
+        return "; ".join(parts)
 
     def stage(self, label: str) -> StageResult | None:
         return next((s for s in self.stages if s.label == label), None)
