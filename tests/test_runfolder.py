@@ -38,7 +38,8 @@ def finish(folder: RunFolder) -> None:
 
 def states(out: Path) -> dict[str, str]:
     table = status_table(out)
-    names, kinds = table.columns[0]._cells, table.columns[2]._cells
+    column = {c.header: c._cells for c in table.columns}
+    names, kinds = column["run"], column["state"]
     return dict(zip(names, kinds))
 
 

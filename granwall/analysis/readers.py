@@ -88,7 +88,10 @@ class Run:
 
     @property
     def mu_wall(self) -> float:
-        return float(self.params.get("contact", {}).get("mu_wall", 0.5))
+        """The side wall's friction in this run's states: a motion run's protocol.move_wall.mu_wall
+        when given (the motion's own), else contact.mu_wall."""
+        motion = (self.move or {}).get("mu_wall") if self.kind == "motion" else None
+        return float(motion if motion is not None else self.params.get("contact", {}).get("mu_wall", 0.5))
 
     @property
     def slab(self) -> float:

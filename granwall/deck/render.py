@@ -177,13 +177,19 @@ def geometry(scene: Scene) -> dict:
     }
 
 
-def wall_context(scene: Scene) -> dict:
+def wall_context(scene: Scene, kind: str = "packing") -> dict:
+    """The side wall's and the floor's wall models; a motion deck's side wall has the motion's
+    friction (protocol.move_wall.mu_wall, when given), the floor keeps contact.mu_wall."""
     from granwall.deck import styles
 
     obs = scene.observe
     contacts = " contacts" if (obs.profiles or obs.contacts) else ""
-    return {"backend": scene.container.backend, "model": styles.wall_model(scene.contact),
-            "description": styles.wall_description(scene.contact), "contacts": contacts}
+    side = scene.contact
+    if kind == "motion" and scene.motion_mu_wall != side.mu_wall:
+        side = side.model_copy(update={"mu_wall": scene.motion_mu_wall})
+    return {"backend": scene.container.backend, "model": styles.wall_model(side),
+            "floor_model": styles.wall_model(scene.contact),
+            "description": styles.wall_description(side), "contacts": contacts}
 
 
 def deck_stages(scene: Scene, kind: str, resume: dict | None) -> list[StagePlan]:
@@ -237,7 +243,7 @@ def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
         return Deck(kind, deck["filename"], text, plans, restart)
     first = plans[0]
     moving = first.kind == "move_wall" and first.resume and not first.skip_run
-    wall = wall_context(scene) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
+    wall = wall_context(scene, kind) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
     values = "c_slab_count c_slab_szz" + (" c_slab_wall_fz" if wall["contacts"] else "")
     wall_columns = "".join(f" f_side_wall[{i}]" for i in range(1, 8)) if wall["contacts"] else ""
     contact = {"pair_style": styles.pair_style(scene.contact), "description": styles.pair_description(scene.contact)}

@@ -10,7 +10,7 @@ from rich.table import Table
 from granwall.execute.monitor import parse_log, progress
 from granwall.execute.progress import expected_steps
 from granwall.model.campaign import Campaign, CampaignError, from_dict
-from granwall.runfolder import DamagedFile, Identity, Outdir, RunFolder
+from granwall.runfolder import DamagedFile, Identity, Outdir, RunFolder, RunFolderError
 from granwall.runfolder.files import JOB, read_json
 
 
@@ -19,7 +19,7 @@ def status_table(outdir: Path) -> Table:
     today are 'stale', runs the outdir's campaign no longer lists say so."""
     out = Outdir(outdir)
     table = Table(title=f"granwall runs in {outdir}")
-    for col in ("run", "kind", "state", "stage", "progress", "elapsed", "note"):
+    for col in ("run", "kind", "packing", "state", "stage", "progress", "elapsed", "note"):
         table.add_column(col, overflow="fold")
     campaign = owner(out)
     current, members = current_identities(campaign, out.path), out.members()
@@ -28,8 +28,22 @@ def status_table(outdir: Path) -> Table:
         row = _row(folder, current.get(folder.name), expected.get(folder.name))
         if members is not None and folder.name not in members:
             row[-1] = ("not in the campaign now; " + row[-1]).strip("; ")
+        row.insert(2, packing_cell(folder, campaign))
         table.add_row(*row)
     return table
+
+
+def packing_cell(folder: RunFolder, campaign: Campaign | None) -> str:
+    """The packing a run starts from (a motion run) or what sets this packing apart (the sweep's
+    packing axes, e.g. 'seed=11'), so runs that share a pile read as such."""
+    packing = folder.name
+    if not packing.startswith("packing-"):
+        try:
+            packing = folder.manifest().packing or ""
+        except (DamagedFile, RunFolderError):
+            return ""
+    label = campaign.packing_label(packing.removeprefix("packing-")) if campaign and packing else ""
+    return f"{packing} ({label})" if label else (packing or "")
 
 
 def owner(out: Outdir) -> Campaign | None:
@@ -68,8 +82,8 @@ def _row(folder: RunFolder, current: Identity | None, expected: dict | None) -> 
         notes.append("stale: " + ", ".join(RunFolder.stale_parts(folder.manifest(), current)) + " changed")
     if m.get("error"):
         notes.append(f"{m['error']['stage']}: {m['error']['reason']}"[:80])
-    elif m.get("not_quiescent"):
-        notes.append("not quiescent at cap: " + ", ".join(m["not_quiescent"]))
+    elif folder.manifest().quiescence_note():
+        notes.append(folder.manifest().quiescence_note())
     if m.get("flags"):
         notes.append("flags: " + "; ".join(m["flags"]))
     if m.get("warnings"):

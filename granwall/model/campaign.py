@@ -94,6 +94,27 @@ class Campaign:
         """One representative run per distinct packing hash (its fill and settle)."""
         return {r.packing_hash: r for r in reversed(self.runs)}
 
+    def packing_axes(self) -> dict[str, bool]:
+        """Each sweep axis -> whether its values pour different packings (True: the axis sets a
+        field of the fill, settle, grains, contacts, container, base, seed or time step)."""
+        axes = list(self.runs[0].overrides) if self.runs else []
+        out = {}
+        for axis in axes:
+            groups: dict = {}
+            for r in self.runs:
+                rest = json.dumps({k: v for k, v in r.overrides.items() if k != axis}, sort_keys=True, default=str)
+                groups.setdefault(rest, set()).add(r.packing_hash)
+            out[axis] = any(len(h) > 1 for h in groups.values())
+        return out
+
+    def packing_label(self, packing_hash: str) -> str:
+        """What sets this packing apart from the campaign's others: the packing axes' values
+        ('container.radius=5.0, seed=11'); '' when the campaign pours one packing."""
+        axes = [a for a, pours in self.packing_axes().items() if pours]
+        run = self.packings().get(packing_hash)
+        return "" if run is None or len(self.packings()) < 2 else ", ".join(
+            f"{a}={run.overrides[a]!r}" for a in axes)
+
 
 def digest(data: Any, length: int = 10) -> str:
     """A short stable hash of JSON-able ``data`` (or of a string)."""
@@ -290,7 +311,9 @@ def _set_path(data: dict, path: str, value: Any, source: str) -> None:
         node = _child(node, key, path, source)
     last = keys[-1]
     if not isinstance(node, dict) or last not in node:
-        raise CampaignError(f"{source}: sweep axis '{path}': no field '{last}' there")
+        names = ", ".join(k for k in node if k != "stage") if isinstance(node, dict) else ""
+        raise CampaignError(f"{source}: sweep axis '{path}': no field '{last}' there"
+                            + (f"; fields there: {names}" if names else ""))
     node[last] = value
     if node.get("stage") == "move_wall" and last in ("time", "distance"):
         node["distance" if last == "time" else "time"] = None  # one of time / distance
@@ -303,10 +326,14 @@ def _child(node: Any, key: str, path: str, source: str) -> Any:
         for item in node:
             if isinstance(item, dict) and item.get("stage") == key:
                 return item
-        raise CampaignError(f"{source}: sweep axis '{path}': no protocol stage '{key}'")
+        stages = ", ".join(str(i.get("stage")) for i in node if isinstance(i, dict))
+        raise CampaignError(f"{source}: sweep axis '{path}': no protocol stage '{key}'; stages: {stages} "
+                            "(or their index)")
     if isinstance(node, dict) and isinstance(node.get(key), (dict, list)):
         return node[key]
-    raise CampaignError(f"{source}: sweep axis '{path}': '{key}' is not a section of the scene")
+    sections = [k for k, v in node.items() if isinstance(v, (dict, list))] if isinstance(node, dict) else []
+    raise CampaignError(f"{source}: sweep axis '{path}': '{key}' is not a section of the scene"
+                        + (f"; sections there: {', '.join(sections)}" if sections else ""))
 
 
 _SHORT = {"wall_velocity": "v", "time": "t", "distance": "dz", "count": "N", "radius": "R", "timestep": "dt"}

@@ -199,9 +199,9 @@ class Quiesce(Strict):
     the pile, which nothing in the contact model damps (docs/rattlers.md). Once the rest of the
     packing meets the criterion and at most ``max_rattlers`` grains are rattlers:
 
-    * ``exclude`` (default): the stage ends there. The physics is untouched; the paper's
-      criterion is not met, so the stage is reported not quiescent, with verdict 'rattlers'
-      (measured: the packing's stress is that of the packing at rest, to 0.1 %);
+    * ``exclude`` (default): the stage ends there. The physics is untouched; the stage is
+      reported quiescent with its rattler count, verdict 'rattlers' (measured: the packing's
+      stress is that of the packing at rest, to 0.1 %);
     * ``quench``: the rattlers' horizontal velocity and spin are set to zero (gravity brings
       them down onto the pile) and the stage goes on until the whole packing meets the
       criterion (measured: the landing changes slab sigma_zz by up to 5 % of N m g / pi R^2 in a
@@ -218,7 +218,7 @@ class Quiesce(Strict):
     rattlers: Literal["exclude", "quench", "report"] = Field(
         "exclude",
         description="free grains that alone hold E_k per grain above ke_threshold: 'exclude' ends the stage "
-        "once the rest is quiescent (reported not quiescent, verdict 'rattlers'), 'quench' stops their "
+        "once the rest is quiescent (reported quiescent with N rattlers, verdict 'rattlers'), 'quench' stops their "
         "horizontal motion and spin and goes on until the whole packing is quiescent, 'report' only names them "
         "(docs/rattlers.md)",
     )
@@ -247,6 +247,10 @@ class MoveWall(Strict):
     stop_time: Real = Field(0.0, ge=0, le=MAX_TIME, json_schema_extra=INERT,
                             description="T (tau): after time or distance the wall decelerates uniformly to rest over "
                             "T, travelling a further v_s T / 2; 0 stops it within one step, as the paper's wall")
+    mu_wall: Optional[Real] = Field(None, ge=0, le=10, json_schema_extra=INERT,
+                                    description="side-wall friction of the motion run (this move and what follows "
+                                    "it; the floor keeps contact.mu_wall); null = contact.mu_wall. Sweep this, not "
+                                    "contact.mu_wall, to move every value from one packing")
 
     @model_validator(mode="after")
     def _one_of_time_distance(self):
@@ -342,6 +346,12 @@ class Scene(Strict):
     def fill(self) -> Fill:
         return next(s for s in self.protocol if isinstance(s, Fill))
 
+    @property
+    def motion_mu_wall(self) -> float:
+        """The side wall's friction in the motion run: protocol.move_wall.mu_wall, else contact.mu_wall."""
+        return next((s.mu_wall for s in self.protocol if isinstance(s, MoveWall) and s.mu_wall is not None),
+                    self.contact.mu_wall)
+
     def contact_times(self) -> list[physics.ContactTimes]:
         """Pair and wall contact time scales at the stiffest expected contact."""
         return contact_times(self)
@@ -410,6 +420,10 @@ def _check_geometry(scene: Scene) -> None:
 
 def _check_protocol(protocol: list) -> None:
     kinds = [s.stage for s in protocol]
+    frictions = {s.mu_wall for s in protocol if isinstance(s, MoveWall) and s.mu_wall is not None}
+    if len(frictions) > 1:
+        raise ValueError(f"protocol: move_wall.mu_wall differs between moves ({sorted(frictions)}); one motion run "
+                         "has one side-wall friction: give it on one move")
     if kinds.count("fill") > 1:
         raise ValueError("protocol: at most one 'fill' stage")
     if "fill" in kinds and kinds[0] != "fill":
@@ -439,6 +453,8 @@ def _check_engine(scene: Scene) -> None:
          "continuous rain; use layers = 1"),
         (any(isinstance(s, Quiesce) and s.rattlers == "quench" for s in scene.protocol),
          "protocol rattlers = 'quench'", "the LIGGGHTS deck offers 'exclude' and 'report' only"),
+        (any(isinstance(s, MoveWall) and s.mu_wall is not None for s in scene.protocol),
+         "protocol move_wall.mu_wall", "the LIGGGHTS deck has one wall friction (contact.mu_wall); use that"),
     ]
     if scene.observe.profiles and _has_fill(scene):
         slabs = math.ceil((scene.fill.height + scene.particles.diameter) / scene.observe.profiles.slab)
