@@ -249,8 +249,8 @@ def _damaged(analysis: Path) -> list[str]:
     return lines
 
 
-RESOURCE_KEYS = ("nodes", "tasks", "cpus_per_task", "walltime", "partition", "account", "launcher", "lmp_exe",
-                 "setup")
+RESOURCE_KEYS = ("nodes", "tasks", "cpus_per_task", "walltime", "memory", "partition", "account", "launcher",
+                 "lmp_exe", "setup")
 #: profile keys named like the command-line options (ranks, threads, lmp) stand for these
 PROFILE_ALIASES = {"ranks": "tasks", "threads": "cpus_per_task", "lmp": "lmp_exe"}
 
@@ -291,7 +291,9 @@ def _profile(path: str | None) -> dict:
 @click.option("--walltime", help="HH:MM:SS or D-HH:MM:SS [each job's own estimate x 1.5 + 10 min]")
 @click.option("--partition", default=None, help="partition / queue")
 @click.option("--account", default=None, help="account to charge")
-@click.option("--launcher", default=None, help="MPI launcher inside the job (mpirun, srun) [the wheel's mpirun]")
+@click.option("--memory", default=None, help="memory per node, e.g. 4G [granwall's estimate for the run x 1.5]")
+@click.option("--launcher", default=None, help="MPI launcher inside the job for more than one rank [srun under "
+              "slurm, mpiexec under pbs and lsf, the wheel's mpirun for local]")
 @click.option("--lmp", "lmp_exe", default=None, help="a cluster's own LAMMPS executable [the wheel's lmp]")
 def submit(campaign, output, scheduler, dry_run, profile, **given):
     """Submit CAMPAIGN to a batch queue: the packing job first, motion jobs after it."""

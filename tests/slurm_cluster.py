@@ -39,6 +39,12 @@ class SlurmUnavailable(RuntimeError):
     """Slurm cannot run here; the message says why."""
 
 
+def _real_memory_mb() -> int:
+    """90 % of this machine's memory (MiB): the node's RealMemory, so that jobs asking for memory
+    (granwall's estimate, --mem) fit it (Slurm's default, 1 MiB, refuses them)."""
+    return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**20 * 0.9)
+
+
 def _free_port() -> int:
     """A TCP port on 127.0.0.1 that is free right now."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
@@ -220,7 +226,7 @@ KillWait=5
 InactiveLimit=0
 SlurmctldDebug=info
 SlurmdDebug=info
-NodeName={self.node} NodeAddr=127.0.0.1 CPUs={self.cpus} State=UNKNOWN
+NodeName={self.node} NodeAddr=127.0.0.1 CPUs={self.cpus} RealMemory={_real_memory_mb()} State=UNKNOWN
 PartitionName={self.partition} Nodes={self.node} Default=YES MaxTime=7-00:00:00 State=UP
 """
         )

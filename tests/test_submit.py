@@ -141,3 +141,54 @@ def test_bad_setup_line_is_refused_before_anything_is_written(campaign_file, tmp
     proc = granwall("submit", campaign_file, "-o", out, "--scheduler", "slurm", "--profile", profile, check=False)
     assert proc.returncode == 2 and "setup[0]" in proc.stderr and "one line only" in proc.stderr
     assert not list(out.glob("*/job.slurm.sh"))
+
+
+def test_the_launcher_follows_the_scheduler_and_each_job_asks_for_memory(campaign_file, tmp_path):
+    """srun under Slurm, mpiexec under PBS and LSF, for more than one rank; --launcher wins; one
+    rank needs none; --mem is granwall's estimate (plan.memory_request) unless --memory names it."""
+    from granwall.model import campaign, plan
+
+    scene = campaign.load(campaign_file).runs[0].scene
+    for scheduler, launcher, memory in (("slurm", "srun", "#SBATCH --mem="), ("pbs", "mpiexec", ":mem="),
+                                        ("lsf", "mpiexec", "#BSUB -M")):
+        text = granwall("submit", campaign_file, "-o", tmp_path / scheduler, "--scheduler", scheduler,
+                        "--dry-run", "--tasks", "2").stdout
+        assert text.count(f"--launcher {launcher}") == 3 and memory in text, (scheduler, text)
+    text = granwall("submit", campaign_file, "-o", tmp_path / "x", "--scheduler", "slurm", "--dry-run").stdout
+    assert "--launcher" not in text and f"#SBATCH --mem={plan.memory_request(scene, 1)}" in text
+    text = granwall("submit", campaign_file, "-o", tmp_path / "x", "--scheduler", "slurm", "--dry-run", "--tasks", "2",
+                    "--launcher", "mpirun", "--memory", "3G").stdout
+    assert text.count("--launcher mpirun") == 3 and "#SBATCH --mem=3G" in text and "--launcher srun" not in text
+
+
+def test_the_memory_estimate_grows_with_ranks_and_grains():
+    from granwall.model import campaign, plan
+
+    small = campaign.load("campaigns/demo.yaml").runs[0].scene
+    big = campaign.load("campaigns/vsweep.yaml").runs[0].scene
+    mib = lambda text: int(text.removesuffix("M"))  # noqa: E731
+    assert mib(plan.memory_request(small, 1)) == 256
+    assert mib(plan.memory_request(big, 32)) > mib(plan.memory_request(big, 1)) >= mib(plan.memory_request(small, 1))
+    assert mib(plan.memory_request(big.model_copy(update={"particles": big.particles.model_copy(
+        update={"count": 500_000})}), 1)) > 1024  # ~1.3 kB per grain
+    assert mib(plan.memory_request(big, 32, nodes=2)) < mib(plan.memory_request(big, 32))
+
+
+@pytest.mark.slurm
+def test_two_ranks_under_srun_through_a_real_slurm(slurm, tmp_path):
+    """The default launcher under Slurm (srun, with PMI-2 for the wheel's MPICH) runs one LAMMPS
+    on two ranks, with --mem (one packing job)."""
+    out, campaign_file = tmp_path / "out", tmp_path / "packing.yaml"
+    campaign_file.write_text(yaml.safe_dump({k: v for k, v in CAMPAIGN.items() if k != "sweep"}
+                                            | {"protocol": CAMPAIGN["protocol"][:2]}))
+    granwall("submit", campaign_file, "-o", out, "--scheduler", "slurm", "--walltime", "00:10:00", "--tasks", "2",
+             "--partition", slurm.partition, env=slurm.env)
+    folders = sorted(p.parent.name for p in out.glob("*/manifest.json"))
+    packing = next(f for f in folders if f.startswith("packing-"))
+    script = (out / packing / "job.slurm.sh").read_text()
+    assert "--launcher srun" in script and "#SBATCH --mem=" in script
+    manifests = wait_done(out, folders)
+    assert {m["status"] for m in manifests.values()} == {"done"}, {f: m.get("error") for f, m in manifests.items()}
+    log = (out / packing / "log.lammps").read_text()
+    assert "on 2 procs" in log and manifests[packing]["mpi_ranks"] == 2
+    assert manifests[packing]["command"][0].endswith("srun")

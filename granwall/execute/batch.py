@@ -1,8 +1,11 @@
 """A campaign on a cluster: one batch job per run folder, motion jobs after their packing job.
 
-Each job calls ``python -m granwall exec FOLDER`` with the environment that submitted it, so
-the same granwall and LAMMPS run on the compute node; ``--lmp`` and ``--launcher`` swap in a
-cluster's own LAMMPS build and its MPI launcher (e.g. srun). A profile's ``setup`` lines
+Each job calls ``python -m granwall exec FOLDER`` with the Python that submitted it (its
+absolute path: the login node's venv, so the compute nodes must see the same file system), so
+the same granwall and LAMMPS run on the compute node; ``--lmp`` swaps in a cluster's own LAMMPS
+build. With several ranks the launcher follows the scheduler (srun under Slurm, mpiexec under
+PBS and LSF) unless ``--launcher`` names another; each job asks for the memory granwall
+estimates unless ``memory`` is given. A profile's ``setup`` lines
 (``module load ...``, ``source .../activate``) run as shell before the command. Without a
 walltime each job asks for granwall's estimate of its own run (granwall.model.plan) with a
 margin. Job ids land in the manifests, where ``granwall status`` finds them.
@@ -33,8 +36,25 @@ def exec_command(folder: Path, tasks: int, cpus: int, launcher: str | None, lmp:
     return argv
 
 
+#: The MPI launcher a job uses for more than one rank when none is given: the scheduler's own
+#: (srun places the ranks Slurm allocated), else the cluster's mpiexec (from its MPI module);
+#: 'local' keeps the wheel's mpirun (None).
+DEFAULT_LAUNCHERS = {"slurm": "srun", "pbs": "mpiexec", "lsf": "mpiexec", "local": None}
+
+
+def default_launcher(scheduler: str, tasks: int, given: str | None) -> str | None:
+    """``given``, else the scheduler's launcher (DEFAULT_LAUNCHERS) when the job has several ranks."""
+    if given or tasks <= 1:
+        return given
+    return DEFAULT_LAUNCHERS.get(scheduler)
+
+
 def job_walltime(run, kind: str, resources: sched.Resources, given: str | None) -> sched.Resources:
-    """``resources`` with the walltime ``given``, else the estimate of the run's ``kind`` part."""
+    """``resources`` with the walltime ``given``, else the estimate of the run's ``kind`` part,
+    and, unless ``resources`` names one, the memory granwall estimates (plan.memory_request)."""
+    if resources.memory is None:
+        memory = plan.memory_request(run.scene, resources.tasks, resources.nodes)
+        resources = dataclasses.replace(resources, memory=memory)
     if given:
         return dataclasses.replace(resources, walltime=given)
     packing, motion = split_protocol(run.scene)
@@ -68,17 +88,19 @@ def plan_jobs(campaign: Campaign, outdir: Path, resources: sched.Resources, laun
 
 def submit_campaign(campaign: Campaign, outdir: Path, scheduler: str, dry_run: bool, console=None,
                     nodes=1, tasks=1, cpus_per_task=1, walltime=None, partition=None, account=None,
-                    launcher=None, lmp_exe=None, setup=()) -> list[sched.Submitted]:
+                    launcher=None, lmp_exe=None, setup=(), memory=None) -> list[sched.Submitted]:
     """Prepare the run folders and submit them; ``dry_run`` prints the scripts and writes nothing.
 
-    ``walltime`` None: each job asks for its own estimate (plan.walltime_seconds). Nothing left
-    to do (every run done): says so and submits nothing.
+    ``walltime`` None: each job asks for its own estimate (plan.walltime_seconds); ``memory``
+    None: the estimate (plan.memory_request); ``launcher`` None: the scheduler's for several
+    ranks (DEFAULT_LAUNCHERS). Nothing left to do (every run done): says so and submits nothing.
     """
     setup = sched.validate_setup(setup or [])
     if walltime is not None:
         sched.Resources(walltime=walltime)  # a bad walltime is refused before anything is written
     resources = sched.Resources(nodes=nodes, tasks=tasks, cpus_per_task=cpus_per_task,
-                                partition=partition, account=account)
+                                partition=partition, account=account, memory=memory)
+    launcher = default_launcher(scheduler, tasks, launcher)
     if dry_run:
         jobs = plan_jobs(campaign, outdir, resources, launcher, lmp_exe, walltime, setup)
         if not jobs:

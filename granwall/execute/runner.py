@@ -73,7 +73,9 @@ def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str
     if mpi <= 1:
         return exe
     launch = launcher or engine.mpirun_executable()
-    return [launch, "-n" if launch.endswith("srun") else "-np", str(mpi), *exe]
+    if launch.endswith("srun"):  # the wheel's MPICH finds its ranks through PMI-2, whatever Slurm's MpiDefault
+        return [launch, *(["--mpi=pmi2"] if lmp is None else []), "-n", str(mpi), *exe]
+    return [launch, "-np", str(mpi), *exe]
 
 
 def _engine_env(engine_name: str) -> dict[str, str]:

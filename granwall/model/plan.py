@@ -145,6 +145,24 @@ def walltime_seconds(scene: Scene, stages, cores: int = 1, throughput: float = A
     return seconds * WALLTIME_MARGIN + WALLTIME_ALLOWANCE
 
 
+#: Memory of one job: each rank's process (lmp or its Python wrapper, MPI, LAMMPS' fixed
+#: tables; ~55 MB measured on a running 2-rank job, 15-17 MB of it LAMMPS' own) plus per grain
+#: 0.62 kB (LAMMPS' "Per MPI rank memory": 26.8 MB at 17,400 grains on one rank against 16.7 MB
+#: at 1,400), both doubled for ghost atoms, neighbour-list growth and the analysis dumps; the
+#: request adds the margin MEMORY_MARGIN and is rounded up to 256 MiB.
+MEMORY_PER_RANK = 100e6
+MEMORY_PER_GRAIN = 1.3e3
+MEMORY_MARGIN = 1.5
+
+
+def memory_request(scene: Scene, ranks: int = 1, nodes: int = 1) -> str:
+    """The per-node memory a batch job for ``scene`` on ``ranks`` MPI ranks over ``nodes`` asks for, e.g. '512M'."""
+    grains = scene.particles.count * 1.1  # the frozen base adds a few per cent
+    per_node = (math.ceil(ranks / max(nodes, 1)) * MEMORY_PER_RANK + grains / max(nodes, 1) * MEMORY_PER_GRAIN)
+    mib = math.ceil(per_node * MEMORY_MARGIN / 2**20 / 256) * 256
+    return f"{mib}M"
+
+
 #: An impact overlapping more than this fraction of d is a sign of contacts too soft for the pour.
 MAX_IMPACT_OVERLAP = 0.05
 
