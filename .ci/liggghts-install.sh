@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Install LIGGGHTS (Debian's `liggghts`, 3.8.0 with OpenMPI) for tests/test_liggghts.py, and
-# Debian's `lammps` (29 Sep 2021) for the older-LAMMPS wall checks (tests/test_older_lammps.py;
+# Debian's `lammps` (29 Sep 2021) for the older-LAMMPS wall checks (tests/test_liggghts.py: test_which_lammps_walls_hold_mu_wall,
+# test_older_lammps_refuses_commands_of_granwall_decks;
 # it puts `lmp` in /usr/bin, while granwall's own `lmp` stays .venv/bin/lmp).
 # Idempotent: does nothing when both are present. Never fails CI: when installing is
 # impossible it prints why and exits 0 (the tests then skip themselves, saying why).

@@ -1,5 +1,5 @@
 # granwall demo: a small version of Landry & Grest's study that runs in minutes on 2 cores.
-# One poured packing (1,000 spheres in R = 3 d, a pile ~45 d tall, the paper's contacts and time step), then
+# One poured packing (1,000 spheres in R = 3 d, a pile ~35 d tall, the paper's contacts and time step), then
 # the side wall moves up or down by 1 d at two speeds, stops, and the packing relaxes.
 name: demo
 description: >
