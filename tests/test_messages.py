@@ -63,3 +63,17 @@ def test_every_validity_flag_names_the_numbers_it_affects():
     flags = obs.validity_flags(balance, stress, {}, overlap=0.02)
     assert len(flags) == 4 and all("affects" in f for f in flags)
     assert obs.validity_flags({}, {}, {}, overlap=0.02, model="hertz") == []
+
+
+def test_check_names_the_kn_that_ends_its_soft_contact_warning():
+    import re
+
+    from granwall.model import campaign, plan
+
+    raw = {"name": "hz", "particles": {"count": 1000}, "container": {"radius": 3.0},
+           "contact": {"model": "hertz", "kn": 2e5},
+           "protocol": [{"stage": "fill", "height": 70.0, "thickness": 16.0}, {"stage": "settle"}]}
+    (warning,) = [w for w in plan.warnings(campaign.from_dict(raw).runs[0].scene) if "soft" in w]
+    kn = float(re.search(r"set contact.kn >= (\S+) mg/d\^2", warning).group(1))
+    stiffer = campaign.from_dict(raw | {"contact": {"model": "hertz", "kn": kn * 1.01}}).runs[0].scene
+    assert not any("soft" in w for w in plan.warnings(stiffer))

@@ -36,14 +36,14 @@ def status_table(outdir: Path) -> Table:
 def packing_cell(folder: RunFolder, campaign: Campaign | None) -> str:
     """The packing a run starts from (a motion run) or what sets this packing apart (the sweep's
     packing axes, e.g. 'seed=11'), so runs that share a pile read as such."""
-    packing = folder.name
-    if not packing.startswith("packing-"):
-        try:
-            packing = folder.manifest().packing or ""
-        except (DamagedFile, RunFolderError):
-            return ""
+    if folder.name.startswith("packing-"):
+        return campaign.packing_label(folder.name.removeprefix("packing-")) if campaign else ""
+    try:
+        packing = folder.manifest().packing or ""
+    except (DamagedFile, RunFolderError):
+        return ""
     label = campaign.packing_label(packing.removeprefix("packing-")) if campaign and packing else ""
-    return f"{packing} ({label})" if label else (packing or "")
+    return f"{packing} ({label})" if label else packing
 
 
 def owner(out: Outdir) -> Campaign | None:
