@@ -81,7 +81,8 @@ def stages_run(manifest: dict) -> str:
     for s in manifest.get("stages") or []:
         text = f"{s.get('label')} to t = {_num(round(float(s.get('time', 0.0)), 4))} τ"
         if s.get("ke_pp") is not None:
-            text += f", E_k = {s['ke_pp']:.3g} mgd ({(quiescence_words(s) or 'not quiescent').replace('not quiescent', 'NOT quiescent')})"
+            words = (quiescence_words(s) or "not quiescent").replace("not quiescent", "NOT quiescent")
+            text += f", E_k = {s['ke_pp']:.3g} mgd ({words})"
         if s.get("travel"):
             text += f", Δz = {_num(round(float(s['travel']), 6))} d"
         parts.append(text)

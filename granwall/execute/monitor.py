@@ -191,8 +191,8 @@ def run_flags(state: LogState, diameter: float = 1.0, model: str = "hooke") -> l
     """Reasons, from the log alone, not to take a run's numbers as results (empty: none):
     an incomplete base, mobile grains under the base top at a stage end (in a base meant to be
     closed), and an overlap above the contact ``model``'s range (physics.overlap_limit) in the
-    state a stage ends in. Each names the value, the limit and the numbers it affects. One line each, naming the value and the
-    limit. A motion run's log has no base line: pass its packing's state for that part."""
+    state a stage ends in. One line each, naming the value, the limit and the numbers it affects.
+    A motion run's log has no base line: pass its packing's state for that part."""
     flags = []
     base = state.base
     if base and base.get("placed") != base.get("requested"):

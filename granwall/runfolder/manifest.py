@@ -42,8 +42,9 @@ class StageResult(BaseModel):
     @property
     def n_rattlers(self) -> int:
         """Rattlers left moving at the stage's end (0 when none or not a quiescence stage)."""
-        value = (self.model_extra or {}).get("rattlers")
-        return int(value) if isinstance(value, (int, float)) and (self.model_extra or {}).get("verdict") == "rattlers" else 0
+        extra = self.model_extra or {}
+        value = extra.get("rattlers")
+        return int(value) if isinstance(value, (int, float)) and extra.get("verdict") == "rattlers" else 0
 
     def quiescence(self) -> str:
         """'' for a stage without a criterion, else 'quiescent', 'quiescent (N rattler(s) ...)'
