@@ -310,7 +310,7 @@ def test_a_missing_fake_or_relative_lmp(finished, tmp_path, monkeypatch):
 
 
 def test_a_damaged_index_or_cache_is_rebuilt_with_a_note(finished, tmp_path, monkeypatch, capsys):
-    from granwall.analysis.report import analyze
+    from granwall.report.build import analyze
 
     out = tmp_path / "index"
     shutil.copytree(finished[0], out, ignore=shutil.ignore_patterns("analysis"))

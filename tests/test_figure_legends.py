@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granwall.analysis import figures
+from granwall.report import figures
 
 Z = np.arange(2.5, 86.0, 1.0)
 

@@ -149,12 +149,11 @@ def analyze_validity(run: Run, setup: obs.Setup, c: Collector) -> None:
         balance = next((r for r in c.rows["force_balance"] if match(r)), {})
         heights = next((r for r in c.rows["heights"] if match(r)), {})
         overlap = stage_overlap(run, label, c)
-        flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags)
+        flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags, setup.contact_model)
         state = run.stage(label)
         if state is not None and state.quiescent is False:
-            ke, limit = getattr(state, "ke_pp", None), getattr(state, "threshold", None)
-            flags.append(f"{label} not quiescent: E_k = {ke if ke is not None else math.nan:.3g} mgd per grain > "
-                         f"the threshold {limit if limit is not None else math.nan:.3g} mgd")
+            flags.append(f"{label} {state.quiescence}: affects sigma_zz, the fits, zeta and the wall share "
+                         "(a packing still moving, not at rest)")
         c.add("validity", dict(run=run.name, label=label, max_overlap=overlap, n_flags=len(flags),
                                flags="; ".join(flags)))
 

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from granwall.analysis import fits
-from granwall.model.physics import grain_volume
+from granwall.model.physics import grain_volume, overlap_flag
 from granwall.model.schema import Scene
 
 #: The scene's defaults (the paper's values): Setup's, for observables computed on hand-made data.
@@ -24,8 +24,8 @@ _PAPER = Scene()
 @dataclass(frozen=True)
 class Setup:
     """What the observables need of a scene: radius R, slab dz, base top (d), grain mass (m),
-    diameter (d), friction coefficients, mobile grain count and g (d/tau^2). A run's comes from its
-    validated Scene (from_run); the defaults are the Scene's own, g = 1 is lj units' gravity."""
+    diameter (d), friction coefficients, mobile grain count, g (d/tau^2) and the contact model. A run's comes
+    from its validated Scene (from_run); the defaults are the Scene's own, g = 1 is lj units' gravity."""
 
     radius: float
     slab: float = _PAPER.observe.profiles.slab
@@ -36,12 +36,13 @@ class Setup:
     mu_wall: float = _PAPER.contact.mu_wall
     n_mobile: int | None = None
     g: float = 1.0
+    contact_model: str = "hooke"
 
     @classmethod
     def from_run(cls, run) -> "Setup":
         """The Setup of a granwall.analysis.readers.Run."""
         return cls(run.radius, run.slab, run.base_top, run.grain_mass, run.diameter, run.mu,
-                   run.mu_wall, run.scene.particles.count)
+                   run.mu_wall, run.scene.particles.count, contact_model=run.scene.contact.model)
 
     @property
     def area(self) -> float:
@@ -156,19 +157,19 @@ def near_base_stress(profile: pd.DataFrame, setup: Setup, band: float = 3.0) -> 
             "sigma_hydrostatic": setup.weight / setup.area}
 
 
-#: Validity limits: largest overlap (fraction of d), closure rms (fraction of the weight), and
-#: the near-base stress or base load above which the base, not the pile's weight, sets the profile.
-OVERLAP_LIMIT = 0.01
+#: Validity limits: closure rms (fraction of the weight), and the near-base stress or base load
+#: above which the base, not the pile's weight, sets the profile (the overlap's: physics.overlap_limit).
 CLOSURE_LIMIT = 0.05
 BASE_DOMINANCE = 1.5
 
 
 def validity_flags(balance: dict | None = None, stress: dict | None = None, fitted: dict | None = None,
-                   overlap: float | None = None, diameter: float = 1.0, log_flags: list | None = None) -> list[str]:
+                   overlap: float | None = None, diameter: float = 1.0, log_flags: list | None = None,
+                   model: str = "hooke") -> list[str]:
     """Reasons not to take a profile's numbers as results (empty list: none), one line each:
 
-    * ``overlap`` (d, the largest contact overlap of the state) above OVERLAP_LIMIT x d: the
-      Hookean contact is outside its range for that load;
+    * ``overlap`` (d, the largest contact overlap of the state) above the contact ``model``'s
+      range (granwall.model.physics.overlap_limit: 1 % of d for Hooke, 7.4 % for Hertz);
     * ``balance["closure_rms"]`` (closure) above CLOSURE_LIMIT: stress and weight disagree;
     * dominated by the base: ``stress["sigma_bottom"]`` above BASE_DOMINANCE x the hydrostatic
       stress N m g / pi R^2, or ``balance["base_load"] + balance["floor_load"]`` above
@@ -177,25 +178,26 @@ def validity_flags(balance: dict | None = None, stress: dict | None = None, fitt
       its value: undetermined;
     * ``log_flags``: what the run's log says (granwall.execute.monitor.run_flags), passed on."""
     flags = list(log_flags or [])
-    if overlap is not None and math.isfinite(overlap) and overlap > OVERLAP_LIMIT * diameter:
-        flags.append(f"largest overlap {overlap:.3g} d > {OVERLAP_LIMIT:g} d: Hookean contacts out of range")
+    if (flag := overlap_flag(overlap, model, diameter)) and not any(flag in f for f in flags):
+        flags.append(flag)
     balance, stress = balance or {}, stress or {}
     rms = balance.get("closure_rms", math.nan)
     if rms is not None and math.isfinite(rms) and rms > CLOSURE_LIMIT:
-        flags.append(f"force-balance closure rms {rms:.3g} > {CLOSURE_LIMIT:g} of the weight")
+        flags.append(f"force-balance closure rms {rms:.3g} > {CLOSURE_LIMIT:g} of the weight; affects sigma_zz "
+                     "and its fits (stress and weight disagree)")
     bottom, hydro = stress.get("sigma_bottom", math.nan), stress.get("sigma_hydrostatic", math.nan)
     if math.isfinite(bottom) and math.isfinite(hydro) and bottom > BASE_DOMINANCE * hydro:
         flags.append(f"dominated by the base: sigma_zz near the base {bottom:.3g} mg/d^2 > {BASE_DOMINANCE:g} x "
-                     f"the hydrostatic {hydro:.3g} mg/d^2")
+                     f"the hydrostatic {hydro:.3g} mg/d^2; affects sigma_zz, the fits and the wall share")
     support = balance.get("base_load", math.nan) + np.nan_to_num(balance.get("floor_load", 0.0))
     weight = balance.get("weight", math.nan)
     if math.isfinite(support) and math.isfinite(weight) and support > BASE_DOMINANCE * weight:
         flags.append(f"dominated by the base: base + floor carry {support:.3g} mg > {BASE_DOMINANCE:g} x "
-                     f"the weight {weight:.3g} mg")
+                     f"the weight {weight:.3g} mg; affects sigma_zz, the fits and the wall share")
     for model, fit in (fitted or {}).items():
         if undetermined(fit):
             flags.append(f"{model} fit undetermined: l = {fit.params['janssen_length']:.3g} "
-                         f"+- {fit.stderr['janssen_length']:.3g} d")
+                         f"+- {fit.stderr['janssen_length']:.3g} d; affects that fit's l and kappa only")
     return flags
 
 

@@ -100,7 +100,9 @@ class Run:
 
     @property
     def mu_wall(self) -> float:
-        return self.scene.contact.mu_wall
+        """The side wall's friction in this run's states: a motion run's protocol.move_wall.mu_wall
+        when given (the motion's own), else contact.mu_wall."""
+        return self.scene.motion_mu_wall if self.is_motion else self.scene.contact.mu_wall
 
     @property
     def slab(self) -> float:

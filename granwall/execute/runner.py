@@ -118,7 +118,9 @@ def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str
     if mpi <= 1:
         return exe
     launch = launcher or engine.mpirun_executable()
-    return [launch, "-n" if launch.endswith("srun") else "-np", str(mpi), *exe]
+    if launch.endswith("srun"):  # the wheel's MPICH finds its ranks through PMI-2, whatever Slurm's MpiDefault
+        return [launch, *(["--mpi=pmi2"] if lmp is None else []), "-n", str(mpi), *exe]
+    return [launch, "-np", str(mpi), *exe]
 
 
 def _engine_env(engine_name: str) -> dict[str, str]:
@@ -255,7 +257,7 @@ def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Mani
     changes = dict(stages=stages, finished=now(), pid=None, wall_seconds=round(seconds + m.earlier_wall_seconds, 2),
                    not_quiescent=[s["label"] for s in stages if s.get("quiescent") is False],
                    warnings=merged.warnings, base=merged.base or None,
-                   flags=run_flags(merged, folder.params().particles.diameter))
+                   flags=run_flags(merged, folder.params().particles.diameter, folder.params().contact.model))
     if rc == 0 and state.done:
         return folder.update(status="done", outputs=folder.record_outputs(), **changes)
     stage = state.current.label if state.current and not state.current.done else "setup"

@@ -145,6 +145,24 @@ def walltime_seconds(scene: Scene, stages, cores: int = 1, throughput: float = A
     return seconds * WALLTIME_MARGIN + WALLTIME_ALLOWANCE
 
 
+#: Memory of one job: each rank's process (lmp or its Python wrapper, MPI, LAMMPS' fixed
+#: tables; ~55 MB measured on a running 2-rank job, 15-17 MB of it LAMMPS' own) plus per grain
+#: 0.62 kB (LAMMPS' "Per MPI rank memory": 26.8 MB at 17,400 grains on one rank against 16.7 MB
+#: at 1,400), both doubled for ghost atoms, neighbour-list growth and the analysis dumps; the
+#: request adds the margin MEMORY_MARGIN and is rounded up to 256 MiB.
+MEMORY_PER_RANK = 100e6
+MEMORY_PER_GRAIN = 1.3e3
+MEMORY_MARGIN = 1.5
+
+
+def memory_request(scene: Scene, ranks: int = 1, nodes: int = 1) -> str:
+    """The per-node memory a batch job for ``scene`` on ``ranks`` MPI ranks over ``nodes`` asks for, e.g. '512M'."""
+    grains = scene.particles.count * 1.1  # the frozen base adds a few per cent
+    per_node = (math.ceil(ranks / max(nodes, 1)) * MEMORY_PER_RANK + grains / max(nodes, 1) * MEMORY_PER_GRAIN)
+    mib = math.ceil(per_node * MEMORY_MARGIN / 2**20 / 256) * 256
+    return f"{mib}M"
+
+
 #: An impact overlapping more than this fraction of d is a sign of contacts too soft for the pour.
 MAX_IMPACT_OVERLAP = 0.05
 
@@ -162,8 +180,28 @@ def warnings(scene: Scene) -> list[str]:
     deepest = max(times, key=lambda t: t.max_overlap)
     d = scene.particles.diameter
     if deepest.max_overlap > MAX_IMPACT_OVERLAP * d:
+        c = scene.contact
+        kn = physics.stiffness_for_overlap(c.model, c.kn, deepest.max_overlap, MAX_IMPACT_OVERLAP * d)
+        unit = "mg/d^2" if c.model == "hertz" else "mg/d"
         out.append(f"a {deepest.kind} impact at {deepest.impact_speed:.3g} d/tau overlaps up to "
-                   f"{deepest.max_overlap:.3g} d (> {MAX_IMPACT_OVERLAP:g} d): contacts are soft for this pour height")
+                   f"{deepest.max_overlap:.3g} d (> {MAX_IMPACT_OVERLAP:g} d): contacts are soft for this pour "
+                   f"height; set contact.kn >= {kn:.3g} {unit} (then check the time step), or lower "
+                   "protocol.fill.height, or set protocol.fill.drop_height")
+    return out
+
+
+def sweep_notes(campaign: Campaign) -> list[str]:
+    """One line per sweep axis that pours one packing per value, with the way to pour once
+    where there is one (a wall friction: protocol.move_wall.mu_wall)."""
+    out = []
+    for axis, pours in campaign.packing_axes().items():
+        if not pours:
+            continue
+        text = f"  sweep: {axis} changes the packing, so each value pours its own packing"
+        if axis == "contact.mu_wall":
+            text += ("; to move every value from one packing, sweep protocol.move_wall.mu_wall (the motion's "
+                     "side-wall friction) instead")
+        out.append(text)
     return out
 
 
@@ -183,9 +221,12 @@ def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, sour
         lines.append(f"  {t.kind}: contact time {t.contact_time:.3g} tau = {t.steps_per_contact(scene.timestep):.0f} "
                      f"steps, restitution {t.restitution:.3f}, stable dt <= {t.critical_timestep:.3g} tau")
     lines += [f"  warning: {w}" for w in warnings(scene)]
+    lines += sweep_notes(campaign)
     for key, run in campaign.packings().items():
         stages, _ = split_protocol(run.scene)
-        lines.append(f"  packing-{key}: N = {run.scene.particles.count}, R = {run.scene.container.radius} d, "
+        label = campaign.packing_label(key)
+        lines.append(f"  packing-{key}{f' ({label})' if label else ''}: N = {run.scene.particles.count}, "
+                     f"R = {run.scene.container.radius} d, "
                      f"~{_duration(core_seconds(run.scene, stages, throughput, typical=True))}, "
                      f"at most ~{_duration(core_seconds(run.scene, stages, throughput))}")
     for run in campaign.runs:
