@@ -291,7 +291,10 @@ def panel_title(ax, text: str, fontsize: int = 9) -> None:
     """A panel's title, wrapped to the panel's width (run names are long and have no spaces)."""
     width = ax.get_position().width * ax.figure.get_figwidth()  # inches
     chars = max(12, int(width * 72 / (0.6 * fontsize)))
-    ax.set_title(textwrap.fill(text, chars, break_on_hyphens=False), fontsize=fontsize)
+    parts = text.split("$")  # keep each $...$ (mathtext) on one line: its spaces do not break
+    glued = "$".join(p.replace(" ", "\0") if k % 2 else p for k, p in enumerate(parts))
+    wrapped = textwrap.fill(glued, chars, break_on_hyphens=False, break_long_words=False)
+    ax.set_title(wrapped.replace("\0", " "), fontsize=fontsize)
 
 
 def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
