@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from granwall.analysis import observables as obs
-from granwall.study import mobilisation as mob
+from granwall.analysis.observe import mobilisation as mob
 from granwall.study import radius as radius_study
 
 from scenes import run_small
@@ -101,3 +101,15 @@ def test_dump_wall_forces_equal_the_profile_wall_column(pile):
     profile = read_profile(run.file("settle", "profile.dat"), run.profile_slabs)[-1].table
     # two routes through LAMMPS: the fix's per-atom array in the dump, and the chunk sum in the profile
     assert atoms.loc[atoms["type"] == 1, "wall_fz"].sum() == pytest.approx(profile["wall_fz"].sum(), rel=1e-5)
+
+
+def test_granwall_analyze_writes_the_wall_mobilisation_of_every_stage_end(pile, tmp_path):
+    from granwall.report.build import analyze
+
+    out = analyze(pile, tmp_path / "analysis")
+    table = pd.read_csv(out / "wall_mobilisation.csv")
+    assert {"settle", "move_wall", "relax"} <= set(table["label"])
+    _, moves = radius_study.collect([pile])
+    row = table[table["label"] == "move_wall"].iloc[0]
+    assert row["mobilisation"] == pytest.approx(moves.iloc[0]["mobilisation"])
+    assert row["K_wall"] == pytest.approx(moves.iloc[0]["K_wall"])

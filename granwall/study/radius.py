@@ -20,7 +20,7 @@ import pandas as pd
 
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import discover_runs, read_atoms, read_profile
-from granwall.study import mobilisation as mob
+from granwall.analysis.observe import mobilisation as mob
 
 #: The paper's values at R = 10 d for the original packing (Landry & Grest 2004, Sec. V and Fig. 10(a);
 #: kappa of the Vanel-Clement form from their Ref. [8], "slightly greater than 1", quoted in Sec. III).

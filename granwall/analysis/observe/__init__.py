@@ -7,10 +7,11 @@ report's column docs (report.columns) find it here.
 
 from granwall.analysis.observe.base import Observable, State  # noqa: F401 - the shape, re-exported
 from granwall.analysis.observe.coordination import Coordination
+from granwall.analysis.observe.mobilisation import WallMobilisation
 from granwall.analysis.observe.zeta import Zeta
 
 #: Every per-state observable, in the order their tables are written.
-REGISTRY: tuple[type[Observable], ...] = (Zeta, Coordination)
+REGISTRY: tuple[type[Observable], ...] = (Zeta, Coordination, WallMobilisation)
 
 
 def tables() -> dict[str, str]:

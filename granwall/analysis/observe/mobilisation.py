@@ -1,4 +1,5 @@
-"""How far the side wall's friction is mobilised, and what Janssen's form makes of it (issue 17).
+"""How far the side wall's friction is mobilised, and what Janssen's form makes of it (issue 17);
+the observable ``WallMobilisation`` writes it for every stage end of every analysed run.
 
 Per stage-end state, over the pile's middle band (heights 0.25-0.75 of the pile above the base,
 ``ZetaRegions.middle``, the same fraction at every radius):
@@ -24,6 +25,7 @@ import pandas as pd
 
 from granwall.analysis import fits
 from granwall.analysis import observables as obs
+from granwall.analysis.observe.base import Observable, State
 
 #: A wall contact counts as near the Coulomb limit above this zeta (the issue's "fraction above 0.9").
 NEAR_COULOMB = 0.9
@@ -112,3 +114,38 @@ def profile_summary(profile: pd.DataFrame, setup: obs.Setup, z0: float, model: s
     if "a" in fit.params:
         out |= {"a": fit.params["a"], "a_err": fit.stderr["a"]}
     return out
+
+
+class WallMobilisation(Observable):
+    """The wall's mobilisation over the pile's middle band at every stage end with an atoms dump."""
+
+    name = "wall_mobilisation"
+    reads = frozenset({"atoms", "profile"})
+    tables = {"wall_mobilisation": "one row per stage end: the wall contacts of the pile's middle band "
+                                   "(0.25-0.75 of its height), their mobilisation and the stress ratio at the wall"}
+    columns = {("wall_mobilisation", k): v for k, v in {
+        "wall_contacts": ("", "grain-wall contacts in the band (Fn > 0)"),
+        "wall_zeta_mean": ("", "mean ζ = Ft / (μ_w Fn) of those contacts"),
+        "wall_zeta_mean_err": ("", "its standard error (std / √n)"),
+        "wall_zeta_median": ("", "median ζ"),
+        "wall_zeta_above_0.9": ("", "share of the contacts with ζ > 0.9"),
+        "mobilisation": ("", "M = Σ Ft,z / (μ_w Σ Fn): the vertical friction carried over the most it could be"),
+        "mobilisation_err": ("", "standard error of M over five sub-bands"),
+        "sigma_rr_wall": ("mg/d²", "σ_rr at the wall: Σ Fn / (2π R h) over the band of height h"),
+        "sigma_zz_band": ("mg/d²", "mean σ_zz of the band's slabs"),
+        "K_wall": ("", "K = σ_rr / σ_zz at the wall"),
+        "K_wall_err": ("", "standard error of K over five sub-bands"),
+        "sigma_janssen_mobilised": ("mg/d²", "Janssen's saturation stress with μ_w → M μ_w: ρ g R / (2 K μ_w M)"),
+    }.items()}
+
+    def per_state(self, state: State, c) -> None:
+        band = obs.ZetaRegions().middle
+        contacts = wall_contacts(state.atoms, state.setup, state.z0, band)
+        if len(contacts) < 2:
+            return
+        row = wall_summary(contacts, state.profile, state.setup, state.z0, band)
+        phi = obs.packing_fraction(state.profile, state.setup, state.z0)
+        rho_g_r = fits.bulk_weight_density(phi, grain_density=state.setup.grain_density) * state.setup.radius
+        row["sigma_janssen_mobilised"] = rho_g_r * janssen_prediction(row["K_wall"], state.setup.mu_wall,
+                                                                      row["mobilisation"])
+        c.add("wall_mobilisation", state.key | row)
