@@ -152,7 +152,7 @@ def analyze_validity(run: Run, setup: obs.Setup, c: Collector) -> None:
         flags = obs.validity_flags(balance, heights, fitted, overlap, setup.diameter, log_flags, setup.contact_model)
         state = run.stage(label)
         if state is not None and state.quiescent is False:
-            flags.append(f"{label} {state.quiescence}: affects sigma_zz, the fits, zeta and the wall share "
+            flags.append(f"{label} {state.quiescence()}: affects sigma_zz, the fits, zeta and the wall share "
                          "(a packing still moving, not at rest)")
         c.add("validity", dict(run=run.name, label=label, max_overlap=overlap, n_flags=len(flags),
                                flags="; ".join(flags)))
