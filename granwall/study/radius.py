@@ -38,6 +38,25 @@ def stage_value(run, label: str, name: str):
     return stage.get(name) if isinstance(stage, dict) else getattr(stage, name, None)
 
 
+def log_stage_step(run, label: str, edge: str) -> int | None:
+    """The step of the deck's own 'GRANWALL-STAGE <edge> <label> step N' line in the run's log: a running run's
+    manifest records its stages only when it ends."""
+    path = run.path / "log.lammps"
+    if not path.exists():
+        return None
+    marker = f"GRANWALL-STAGE {edge} {label} step "
+    for line in path.read_text(errors="replace").splitlines():
+        if line.startswith(marker):
+            return int(line[len(marker):].split()[0])
+    return None
+
+
+def stage_step(run, label: str, edge: str) -> int | None:
+    """Begin or end step (``edge``: "begin" / "end") of stage ``label``: the manifest's, else the log's."""
+    value = stage_value(run, label, f"{edge}_step")
+    return value if value is not None else log_stage_step(run, label, edge)
+
+
 def sigma_base(profile: pd.DataFrame, setup: obs.Setup) -> float:
     """Mean sigma_zz (mg/d^2) over the 5 d from 1 d above the base top (the report's sigma_base)."""
     try:
@@ -52,7 +71,7 @@ def series_minimum(run, setup: obs.Setup) -> dict:
     if not path.exists():
         return {}
     blocks = read_profile(path, run.profile_slabs)
-    start = stage_value(run, "move_wall", "begin_step") or blocks[0].step
+    start = stage_step(run, "move_wall", "begin") or blocks[0].step
     values = [sigma_base(obs.stress_profile(b.table, setup), setup) for b in blocks]
     k = int(pd.Series(values).idxmin())
     return {"series_sigma_min": values[k], "series_travel_at_min": run.wall_displacement((blocks[k].step - start) * run.timestep)}
@@ -79,8 +98,7 @@ def state_row(run, label: str, model: str) -> dict:
 
 def moved(run) -> bool:
     """Whether the run's wall movement has ended and its end state is on disk (the relax may still run)."""
-    return (stage_value(run, "move_wall", "end_step") is not None
-            and run.file("move_wall", "atoms.dump").exists())
+    return stage_step(run, "move_wall", "end") is not None and run.file("move_wall", "atoms.dump").exists()
 
 
 def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:
