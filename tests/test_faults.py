@@ -348,7 +348,7 @@ def test_the_base_measures_holes_once_per_layer_and_status_never_renders(finishe
     assert len(calls) == len(layout.layers)  # not once per filler grain
     monkeypatch.setattr(render, "render_deck", lambda *a, **k: pytest.fail("status rendered a deck"))
     table = status_table(finished[0])
-    assert list(table.columns[2]._cells) == ["done", "done"]
+    assert list({c.header: c._cells for c in table.columns}["state"]) == ["done", "done"]
 
 
 # ---- 6. say what happens ---------------------------------------------------------------------

@@ -53,7 +53,7 @@ def test_two_close_velocities_get_two_folders_and_two_names(tmp_path):
     assert any("v+0.12" in m.name for m in motions) and any("v+0.1-" in m.name for m in motions)
 
 
-def test_a_template_change_makes_finished_runs_stale(tmp_path, monkeypatch):
+def test_a_template_change_makes_finished_runs_stale_for_run_not_status(tmp_path, monkeypatch):
     camp = small_campaign(move=MOVE)
     packing, motion = pipeline.prepare_all(camp, tmp_path)[0]
     finish(packing)
@@ -65,7 +65,8 @@ def test_a_template_change_makes_finished_runs_stale(tmp_path, monkeypatch):
     side = templates / "fragments" / "integrate.j2"
     side.write_text(side.read_text() + "neigh_modify    one 3000\n")
     monkeypatch.setattr(render, "template_dir", lambda: templates)
-    assert states(tmp_path) == {packing.name: "stale", motion.name: "stale"}
+    # status never renders (issue 20: seconds at any radius), so it cannot see a deck change; run and render do
+    assert states(tmp_path) == {packing.name: "done", motion.name: "done"}
     with pytest.raises(CampaignError, match=r"2 finished run\(s\) are stale.*deck.*--stale rerun"):
         pipeline.prepare_all(camp, tmp_path)
 
