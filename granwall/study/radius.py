@@ -57,14 +57,6 @@ def stage_step(run, label: str, edge: str) -> int | None:
     return value if value is not None else log_stage_step(run, label, edge)
 
 
-def sigma_base(profile: pd.DataFrame, setup: obs.Setup) -> float:
-    """Mean sigma_zz (mg/d^2) over the 5 d from 1 d above the base top (the report's sigma_base)."""
-    try:
-        return obs.fits.saturation_stress_estimate(profile["z"], profile["sigma_zz"], setup.base_top + 1.0)
-    except ValueError:
-        return math.nan
-
-
 def series_minimum(run, setup: obs.Setup) -> dict:
     """The smallest sigma_base (mg/d^2) of the movement's series and the wall travel (d) there."""
     path = run.file("move_wall", "series.dat")
@@ -72,7 +64,7 @@ def series_minimum(run, setup: obs.Setup) -> dict:
         return {}
     blocks = read_profile(path, run.profile_slabs)
     start = stage_step(run, "move_wall", "begin") or blocks[0].step
-    values = [sigma_base(obs.stress_profile(b.table, setup), setup) for b in blocks]
+    values = [obs.sigma_base(obs.stress_profile(b.table, setup), setup) for b in blocks]
     k = int(pd.Series(values).idxmin())
     return {"series_sigma_min": values[k], "series_travel_at_min": run.wall_displacement((blocks[k].step - start) * run.timestep)}
 
@@ -89,7 +81,7 @@ def state_row(run, label: str, model: str) -> dict:
            "seed": run.params.get("seed"), "wall_velocity": run.wall_velocity,
            "travel": 0.0 if run.move_time is None else run.wall_displacement(run.move_time),
            **{k: stage_value(run, label, k) for k in ("quiescent", "verdict", "ke_pp")}}
-    row |= mob.profile_summary(profile, setup, z0, model) | {"sigma_base": sigma_base(profile, setup)}
+    row |= mob.profile_summary(profile, setup, z0, model) | {"sigma_base": obs.sigma_base(profile, setup)}
     if label == "move_wall":
         row |= series_minimum(run, setup)
     row |= mob.wall_summary(contacts, profile, setup, z0, obs.ZetaRegions().middle)
