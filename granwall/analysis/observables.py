@@ -320,14 +320,15 @@ def max_overlap(atoms: pd.DataFrame, pairs: pd.DataFrame | None, setup: Setup) -
 
 
 def wall_forces(atoms: pd.DataFrame) -> pd.DataFrame:
-    """Particle-wall contacts: z (d), fn = radial (inward) wall force and ft = the rest (mg)."""
+    """Particle-wall contacts: z (d), fn = radial (inward) wall force, ft = the rest and fz, its vertical part (mg)."""
     touching = atoms[atoms["wall_flag"] > 0]
     x, y = touching["x"].to_numpy(), touching["y"].to_numpy()
     r = np.hypot(x, y)
     f = touching[["wall_fx", "wall_fy", "wall_fz"]].to_numpy()
     fn = -(f[:, 0] * x + f[:, 1] * y) / np.where(r > 0, r, 1.0)
     ft = np.sqrt(np.maximum((f**2).sum(axis=1) - fn**2, 0.0))
-    return pd.DataFrame({"id": touching["id"].to_numpy(), "z": touching["z"].to_numpy(), "fn": fn, "ft": ft})
+    return pd.DataFrame({"id": touching["id"].to_numpy(), "z": touching["z"].to_numpy(), "fn": fn, "ft": ft,
+                         "fz": f[:, 2]})
 
 
 def wall_zeta(atoms: pd.DataFrame, setup: Setup, z0: float, band: tuple) -> np.ndarray:

@@ -32,10 +32,7 @@ TREND = ["wall_zeta_mean", "wall_zeta_median", "wall_zeta_above_0.9", "mobilisat
 
 def stage_value(run, label: str, name: str):
     """Field ``name`` of the manifest's record of stage ``label`` (None when absent)."""
-    stage = run.stage(label)
-    if stage is None:
-        return None
-    return stage.get(name) if isinstance(stage, dict) else getattr(stage, name, None)
+    return getattr(run.stage(label), name, None)
 
 
 def log_stage_step(run, label: str, edge: str) -> int | None:
@@ -78,7 +75,7 @@ def state_row(run, label: str, model: str) -> dict:
     atoms = read_atoms(run.file(label, "atoms.dump"))
     contacts = mob.wall_contacts(atoms, setup, z0, obs.ZetaRegions().middle)
     row = {"run": run.name, "state": label, "radius": setup.radius, "grains": setup.n_mobile,
-           "seed": run.params.get("seed"), "wall_velocity": run.wall_velocity,
+           "seed": run.params.get("seed"), "mu_wall": setup.mu_wall, "wall_velocity": run.wall_velocity,
            "travel": 0.0 if run.move_time is None else run.wall_displacement(run.move_time),
            **{k: stage_value(run, label, k) for k in ("quiescent", "verdict", "ke_pp")}}
     row |= mob.profile_summary(profile, setup, z0, model) | {"sigma_base": obs.sigma_base(profile, setup)}
@@ -109,11 +106,11 @@ def claim8(moves: pd.DataFrame) -> pd.DataFrame:
     """Janssen's saturation stress with the mobilised friction beside the measured one."""
     if moves.empty:
         return moves
-    sigma_base = moves["sigma_zz_band"] / moves["rho_g_R"]
+    band = moves["sigma_zz_band"] / moves["rho_g_R"]
     return moves.assign(
-        sigma_band_scaled=sigma_base,
-        janssen_pred_scaled=[mob.janssen_prediction(k, 0.5, m) for k, m in zip(moves["K_wall"], moves["mobilisation"])],
-        janssen_full_mobilisation=[mob.janssen_prediction(k, 0.5, 1.0) for k in moves["K_wall"]])
+        sigma_band_scaled=band,
+        janssen_pred_scaled=mob.janssen_prediction(moves["K_wall"], moves["mu_wall"], moves["mobilisation"]),
+        janssen_full_mobilisation=mob.janssen_prediction(moves["K_wall"], moves["mu_wall"], 1.0))
 
 
 def trend(packings: pd.DataFrame) -> pd.DataFrame:
@@ -156,7 +153,7 @@ def claim8_markdown(moves: pd.DataFrame) -> str:
             "| Janssen 1 / (2 K mu_w M) | Janssen at M = 1 | M that the paper's 0.92-0.96 needs at this K |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in moves.sort_values(["radius", "wall_velocity"]).iterrows():
-        needed = 1.0 / (2.0 * r["K_wall"] * 0.5 * paper)
+        needed = 1.0 / (2.0 * r["K_wall"] * r["mu_wall"] * paper)
         low = r.get("series_sigma_min", math.nan)
         rows.append(f"| {r['radius']:g} | {r['wall_velocity']:g} | {r['travel']:.2g} "
                     f"| {low:.2f} at {r.get('series_travel_at_min', math.nan):.2f} | {low / r['rho_g_R']:.2f} "

@@ -36,10 +36,8 @@ SUB_BANDS = 5
 def wall_contacts(atoms: pd.DataFrame, setup: obs.Setup, z0: float, band: tuple) -> pd.DataFrame:
     """Grain-wall contacts (fn > 0) with height fraction in ``band``: z, fn, ft and fz (mg), zeta."""
     w = obs.wall_forces(atoms)
-    fz = atoms.set_index("id").loc[w["id"], "wall_fz"].to_numpy()
     f = (w["z"].to_numpy() - setup.base_top) / (z0 - setup.base_top)
-    keep = (f >= band[0]) & (f < band[1]) & (w["fn"].to_numpy() > 0)
-    out = w[keep].assign(fz=fz[keep])
+    out = w[(f >= band[0]) & (f < band[1]) & (w["fn"].to_numpy() > 0)]
     return out.assign(zeta=out["ft"] / (setup.mu_wall * out["fn"]))
 
 
