@@ -29,10 +29,22 @@ def test_fill_steps_count_the_insertions_and_stop_at_the_cap():
     run = demo_like().runs[0]
     scene, fill = run.scene, run.scene.protocol[0]
     per, interval = plan.insertions(scene, fill)
-    batches = math.ceil(scene.particles.count / (per * plan.POUR_YIELD))
+    batches = math.ceil(scene.particles.count / (per * plan.pour_yield(scene.container.radius)))
     assert plan.fill_steps(scene, fill) == round(((batches - 1) * interval + interval / 2) / scene.timestep)
     capped = fill.model_copy(update={"max_time": 0.5})
     assert plan.fill_steps(scene, capped) == round(0.5 / scene.timestep)
+
+
+def test_the_pour_yield_falls_with_the_radius_and_gives_the_measured_paper_scale_pour():
+    """fix pour places a smaller share of its insertions in a wider container (plan.POUR_YIELD); the
+    50,000-grain pour into R = 10 d (campaigns/paper-r10.yaml) took 230 tau on 16 and 21 Dec 2026."""
+    assert plan.pour_yield(2.0) == plan.pour_yield(3.0) == 0.82
+    assert plan.pour_yield(4.5) == pytest.approx(0.615)
+    assert plan.pour_yield(20.0) == plan.pour_yield(10.0) == 0.47
+    yields = [plan.pour_yield(r) for r in (3, 4, 5, 7, 10)]
+    assert yields == sorted(yields, reverse=True)
+    scene = campaign.load(ROOT / "campaigns" / "paper-r10.yaml").runs[0].scene
+    assert plan.fill_steps(scene, scene.protocol[0]) * scene.timestep == pytest.approx(230, rel=0.05)
 
 
 def test_quiescence_is_expected_at_a_fraction_of_its_cap_and_bounded_by_it():

@@ -35,10 +35,24 @@ DECK_COST = {"fill": 0.86, "settle": 1.0, "move_wall": 1.0, "relax": 1.0}
 QUIESCE_FRACTION = {"settle": 0.6, "relax": 0.35}
 
 #: fix pour places fewer grains per insertion than its volume fraction asks for (it gives up on a
-#: grain after a number of overlapping tries, and warns "Fewer insertions than requested"): the
-#: mean of the shares measured (docs/performance.md: the demo 91 of 110, 0.83; a 2,000-grain pour
-#: into R = 4 d 137 of 219, 0.63). The pour's length is the least certain part of an estimate.
-POUR_YIELD = 0.73
+#: grain after 100 overlapping tries, and warns "Fewer insertions than requested"), and the fewer the
+#: wider the container: the share of ``insertions``' grains per insertion placed in granwall's pours
+#: at volume fraction 0.3 from a 20 d region, measured by container radius (d): the radius campaign
+#: and paper-r10 (issue 17, 16 and 21 Dec 2026: grains in after each 5 tau chunk over the pour; the
+#: demo 91 of 110 at R = 3 d). Between radii interpolated linearly, beyond them the end value. The
+#: pour's length is the least certain part of an estimate.
+POUR_YIELD = ((3.0, 0.82), (4.0, 0.62), (5.0, 0.61), (7.0, 0.52), (10.0, 0.47))
+
+
+def pour_yield(radius: float) -> float:
+    """Share of the grains per insertion that fix pour really places, in a container of ``radius`` (d)."""
+    points = POUR_YIELD
+    if radius <= points[0][0]:
+        return points[0][1]
+    for (r0, y0), (r1, y1) in zip(points, points[1:]):
+        if radius <= r1:
+            return y0 + (y1 - y0) * (radius - r0) / (r1 - r0)
+    return points[-1][1]
 
 
 def insertions(scene: Scene, fill: Fill) -> tuple[float, float]:
@@ -60,9 +74,10 @@ def fill_time(scene: Scene, fill: Fill) -> float:
 
 def fill_steps(scene: Scene, fill: Fill) -> int:
     """Expected steps of the fill stage (it ends once every grain is in): the insertions fix pour
-    needs at the share it really places (POUR_YIELD), capped by the fill's max_time."""
+    needs at the share it really places (pour_yield), capped by the fill's max_time."""
     per_insertion, interval = insertions(scene, fill)
-    batches = math.ceil(scene.particles.count / max(per_insertion * POUR_YIELD, 1))
+    placed = per_insertion * pour_yield(scene.container.radius / scene.particles.diameter)
+    batches = math.ceil(scene.particles.count / max(placed, 1))
     return round(min((batches - 1) * interval + interval / 2, fill.max_time) / scene.timestep)
 
 
