@@ -285,10 +285,14 @@ def analyze(outdir, output, jobs, pdf):
         folder = run_analysis(Path(outdir), Path(output) if output else None, jobs=jobs, pdf=pdf)
     except RunFolderError as exc:
         _fail(exc)
+    from granwall.study.claims_report import attach  # noqa: PLC0415 - the claims, on the tables just written
+
+    attach(folder, Path(outdir).resolve().name)
     damaged = _damaged(folder)
     for line in damaged:
         console.print(f"[bold red]damaged:[/] {escape(line)}", highlight=False, soft_wrap=True)
-    click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md)")
+    click.echo(f"tables and figures in {folder}\nreport: {folder / 'report.html'} (and report.md); the paper's "
+               f"claims: {folder / 'claims.md'}")
     if damaged:
         sys.exit(1)
 

@@ -119,3 +119,41 @@ def test_value_tests_count_the_uncertainty():
     assert passes(test, Measured(0.9, 0.15, "", ""))
     assert not passes(test, Measured(0.9, 0.05, "", ""))
     assert not passes(Test("above", lo=3.0), Measured(2.0, math.nan, "", ""))
+
+
+# ---- the claims in a report (granwall analyze) ---------------------------------------------------
+
+def test_the_claims_section_goes_after_the_summary_or_at_the_hook_once():
+    from granwall.study.claims_report import BEGIN, END, insert
+
+    page = "# t\n\nintro\n\n## Summary\n\ns\n\n## Provenance\n\np\n"
+    once = insert(page, "## The paper's claims\n\nrows\n", "\n## ")
+    assert once.index("## Summary") < once.index(BEGIN) < once.index(END) < once.index("## Provenance")
+    again = insert(once, "## The paper's claims\n\nnew rows\n", "\n## ")
+    assert again.count(BEGIN) == 1 and "new rows" in again and "\nrows" not in again.replace("new rows", "")
+    hooked = insert("# t\n\n<!-- claims -->\n\n## Runs\n", "## C\n", "\n## ")
+    assert hooked.index(BEGIN) == hooked.index("# t\n\n") + len("# t\n\n")
+    no_summary = insert("<h1>t</h1><h2>Provenance</h2>", "<h2>C</h2>", "<h2>")
+    assert no_summary.index("<h2>C</h2>") < no_summary.index("<h2>Provenance</h2>")
+
+
+def test_attach_writes_the_claims_of_one_analysis_into_its_report(tmp_path):
+    """On a copy of a committed analysis folder: claims.md, claims.csv, the report's section, the index."""
+    import json
+    import shutil
+
+    from granwall.study import claims_report
+
+    folder = tmp_path / "analysis"
+    shutil.copytree(RESULTS / "paper-r10", folder)
+    (folder / "report.html").write_text("<h1>t</h1><h2>Summary</h2><p>s</p><h2>Provenance</h2>")
+    paths = claims_report.attach(folder, "paper-r10")
+    table = pd.read_csv(paths[1])
+    one = table[(table["claim"] == 2) & (table["radius"] == 10.0)].iloc[0]
+    assert one["verdict"] == "holds" and "paper-r10:81710d4870" in one["value"]  # the run and its table
+    report = (folder / "report.md").read_text()
+    assert report.count("## The paper's claims") == 1 and "| 2 | 10 d |" in report
+    page = (folder / "report.html").read_text()
+    assert page.index("<h2>Summary</h2>") < page.index("<h2>The paper's claims</h2>") < page.index("<h2>Provenance")
+    assert "<b>holds</b>" in page and "**" not in page
+    assert {"claims.md", "claims.csv"} <= set(json.loads((folder / "index.json").read_text())["files"])

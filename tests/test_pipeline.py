@@ -166,3 +166,33 @@ def test_a_layered_pour_lets_each_layer_settle_before_the_next(tmp_path):
     assert all(float(ln[7]) <= 1e-4 for ln in lines)
     fill = next(s for s in manifest(folder)["stages"] if s["label"] == "fill")
     assert fill["inserted"] == 200
+
+
+def test_analyze_decides_the_papers_claims_on_its_runs(small_run, tmp_path):
+    """granwall analyze evaluates every claim on the tables it has just written: claims.md and claims.csv
+    in the analysis folder (listed in its index), and one section of report.md after its summary, kept
+    single when the analysis is up to date and run again."""
+    import shutil
+    import subprocess
+    import sys
+
+    import pandas as pd
+
+    out, camp, _ = small_run
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy, ignore=shutil.ignore_patterns("analysis"))
+    for _ in range(2):
+        result = subprocess.run([sys.executable, "-m", "granwall", "analyze", str(copy)], capture_output=True,
+                                text=True, timeout=300)
+        assert result.returncode == 0, result.stderr
+    analysis = copy / "analysis"
+    table = pd.read_csv(analysis / "claims.csv")
+    assert sorted(set(table["claim"])) == list(range(1, 39))
+    assert set(table["verdict"]) <= {"holds", "partly", "differs", "not tested", "not decided"}
+    assert (table["verdict"] != "not tested").any()        # the original packing's claims are decided here
+    assert set(table.loc[table["value"].notna() & (table["value"] != ""), "value"].str.extract(r"(copy):")[0].dropna()) == {"copy"}
+    report = (analysis / "report.md").read_text()
+    assert report.count("## The paper's claims") == 1 and report.count("<!-- claims:begin -->") == 1
+    assert report.index("## The paper's claims") < report.index("## Provenance")
+    assert {"claims.md", "claims.csv"} <= set(json.loads((analysis / "index.json").read_text())["files"])
+    assert "claims.md" in result.stdout

@@ -96,13 +96,16 @@ def _part_cell(p: pd.Series) -> str:
     return f"{head}: {body}"
 
 
-def markdown(table: pd.DataFrame, section: str | None = None) -> str:
-    """The claims table (of one section of REPRODUCTION.md, or all): one row per claim and radius; a
-    radius other than the main one only where something was decided there."""
+HEADER = ("#", "R", "the paper", "granwall: each part, its state, value ± uncertainty (runs; table)", "verdict", "figure")
+
+
+def rows(table: pd.DataFrame, section: str | None = None) -> list[tuple[str, ...]]:
+    """The claims table's rows (of one section of REPRODUCTION.md, or all), as HEADER's cells in plain
+    text (parts joined by <br>, verdicts in **bold**): one row per claim and radius; a radius other than
+    the main one only where something was decided there."""
     main = table.groupby("radius")["n_values"].sum().idxmax() if len(table) else None
     table = table if section is None else table[table["section"] == section]
-    lines = ["| # | R | the paper | granwall: each part, its state, value ± uncertainty (runs; table) | verdict | figure |",
-             "|---|---|---|---|---|---|"]
+    out = []
     for (number, radius), parts in table.groupby(["claim", "radius"], sort=True):
         results = [Result(v) for v in parts["verdict"]]
         if radius != main and all(r.verdict == "not tested" for r in results):
@@ -116,7 +119,14 @@ def markdown(table: pd.DataFrame, section: str | None = None) -> str:
         cells = "<br>".join(_part_cell(p) for _, p in parts.iterrows())
         if first["note"]:
             cells += f"<br>Note (no committed table): {first['note']}"
-        lines.append(f"| {number} | {radius:g} d | {cell(paper)} | {cell(cells)} | **{verdict}** | {cell(first['figure'])} |")
+        out.append((str(number), f"{radius:g} d", paper, cells, f"**{verdict}**", str(first["figure"])))
+    return out
+
+
+def markdown(table: pd.DataFrame, section: str | None = None) -> str:
+    """The claims table (of one section of REPRODUCTION.md, or all) as a markdown table (rows)."""
+    lines = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+    lines += ["| " + " | ".join(cell(x) for x in row) + " |" for row in rows(table, section)]
     return "\n".join(lines).replace("\n\n", "\n") + "\n"
 
 

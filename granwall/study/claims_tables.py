@@ -87,17 +87,23 @@ class Tables:
 
     @classmethod
     def load(cls, root: Path) -> "Tables":
-        """Every campaign folder under ``root`` that has a runs.csv."""
+        """Every campaign folder under ``root`` that has a runs.csv, named by its folder."""
+        return cls.load_folders([(p.name, p) for p in sorted(Path(root).iterdir()) if (p / "runs.csv").exists()])
+
+    @classmethod
+    def load_folders(cls, folders: list[tuple[str, Path]]) -> "Tables":
+        """The analysis folders ``folders`` = [(campaign name, folder)], in that order (a run two share
+        is read from the first)."""
         frames: dict[str, list[pd.DataFrame]] = {name: [] for name in TABLES}
         fronts, seen = [], set()
-        for folder in sorted(p for p in Path(root).iterdir() if (p / "runs.csv").exists()):
+        for campaign, folder in folders:
             runs = _read(folder / "runs.csv")
             new = set(runs["run"]) - seen if len(runs) else set()
             seen |= new
             for name in TABLES:
                 frame = _read(folder / f"{name}.csv")
                 if len(frame) and "run" in frame:
-                    frames[name].append(frame[frame["run"].isin(new)].assign(campaign=folder.name))
+                    frames[name].append(frame[frame["run"].isin(new)].assign(campaign=campaign))
             table = report_table(folder / "report.md", "fronts")
             if len(table):
                 fronts.append(table[table["run"].isin(new)])
