@@ -69,7 +69,7 @@ def test_every_claim_once():
     (2, "not tested"),       # the original stress is absolute at R = 10 d: a need not scale with R
     (3, "differs"), (5, "differs"),
     (8, "partly"),           # a drop > 3x, but the scaled minimum is above the paper's
-    (10, "partly"),          # ~0.3 d at 0.1 d/tau only
+    (10, "differs"),         # 90 % of the drop is done within ~0.08 d at every speed (not ~0.3 d)
     (17, "not tested"), (18, "not tested"),   # 100 d and 5.7 d of travel were never run
     (19, "partly"), (21, "not tested"),
     (22, "differs"),         # most relaxations take longer than 10 tau
@@ -157,3 +157,16 @@ def test_attach_writes_the_claims_of_one_analysis_into_its_report(tmp_path):
     assert page.index("<h2>Summary</h2>") < page.index("<h2>The paper's claims</h2>") < page.index("<h2>Provenance")
     assert "<b>holds</b>" in page and "**" not in page
     assert {"claims.md", "claims.csv"} <= set(json.loads((folder / "index.json").read_text())["files"])
+
+
+def test_the_end_of_the_drop_is_not_the_lowest_sample_of_the_flat_valley(tables):
+    """Claim 10: at 0.1 d/tau the stress is in its valley from the first series sample on; the valley's
+    lowest (noisiest) sample lies past 0.3 d, which the travel of the drop's end must not follow."""
+    from granwall.study.claims_observe import travel_drop_done
+
+    run = "paper-small_v+0.1_dz5_dt0.000414-246c1b7e53"
+    s = tables.series("heights", run)
+    s = s[s["travel"] <= 1.6]
+    lowest = float(s.loc[s["sigma_base"].idxmin(), "travel"])
+    done, _, _ = travel_drop_done(tables, run, "series")
+    assert lowest > 0.3 and done == pytest.approx(float(s["travel"].iloc[0]))

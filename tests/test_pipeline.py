@@ -172,6 +172,7 @@ def test_analyze_decides_the_papers_claims_on_its_runs(small_run, tmp_path):
     """granwall analyze evaluates every claim on the tables it has just written: claims.md and claims.csv
     in the analysis folder (listed in its index), and one section of report.md after its summary, kept
     single when the analysis is up to date and run again."""
+    import re
     import shutil
     import subprocess
     import sys
@@ -190,7 +191,8 @@ def test_analyze_decides_the_papers_claims_on_its_runs(small_run, tmp_path):
     assert sorted(set(table["claim"])) == list(range(1, 39))
     assert set(table["verdict"]) <= {"holds", "partly", "differs", "not tested", "not decided"}
     assert (table["verdict"] != "not tested").any()        # the original packing's claims are decided here
-    assert set(table.loc[table["value"].notna() & (table["value"] != ""), "value"].str.extract(r"(copy):")[0].dropna()) == {"copy"}
+    named = " ".join(table[["value", "context"]].astype(str).to_numpy().ravel())
+    assert set(re.findall(r"([\w.-]+):[0-9a-f]{10}\b", named)) == {"copy"}     # campaign:run of these runs only
     report = (analysis / "report.md").read_text()
     assert report.count("## The paper's claims") == 1 and report.count("<!-- claims:begin -->") == 1
     assert report.index("## The paper's claims") < report.index("## Provenance")

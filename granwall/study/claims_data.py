@@ -75,7 +75,7 @@ CLAIMS = (
       "1e-4 the whole profile is Janssen by Delta z = 0.22 d", "series_heights",
       Part("the drop ends at ~0.3 d of travel", "Delta z ~ 0.3 d",
            st((0.1, 1e-2, 1e-3, 5e-4), 0.3, "series", "every v_s, the first 0.3 d", **UP),
-           Obs("travel_to_min", label="travel where sigma_base first comes within 5 % of its minimum (d)"),
+           Obs("travel_drop_done", label="travel where sigma_base has made 90 % of its drop to the minimum (d; the first sample where it was over before)"),
            Test("between", lo=0.2, hi=0.4)),
       Part("at 1e-4 the profile is Janssen by 0.22 d", "Janssen by 0.22 d",
            st((1e-4,), 0.22, "series", "v_s = 1e-4 (Fig. 3a)", **UP),

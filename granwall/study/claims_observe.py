@@ -19,8 +19,13 @@ from granwall.study.claims_tables import stage_label as _stage
 from granwall.study.claims_zeta import ZETA_OBSERVABLES
 
 NAN = math.nan
-#: "Within 5 % of its minimum": where the drop of sigma_base ends (the series noise is ~0.5 mg/d^2 on ~7).
-NEAR_MIN = 0.05
+#: The drop of sigma_base is over where 90 % of it (original packing -> minimum) is done: the 10 % left, ~2 mg/d^2
+#: of a ~20 mg/d^2 drop, is four times the series noise (~0.5 mg/d^2), so one noisy sample in the flat valley
+#: after the drop does not move it (the travel to within 5 % of the minimum did: the valley is as flat as noisy).
+DROP_DONE = 0.9
+#: The minimum is looked for over the first 1.6 d of travel (where the paper's rise begins), in every run alike:
+#: a run that moves further does not find another minimum (a state during the movement ignores later travel).
+MIN_WINDOW = 1.6
 
 
 def col(t: Tables, run, stage, table, column, err="", model="", region=""):
@@ -65,13 +70,19 @@ def _series(t: Tables, run: str) -> pd.DataFrame:
     return t.series("heights", run).dropna(subset=["sigma_base"])
 
 
-def series_min(t, run, stage):
+def _early(t: Tables, run: str) -> pd.DataFrame:
+    """The series over the first MIN_WINDOW d of travel."""
     s = _series(t, run)
+    return s[s["travel"].abs() <= MIN_WINDOW + 1e-9] if len(s) else s
+
+
+def series_min(t, run, stage):
+    s = _early(t, run)
     return (float(s["sigma_base"].min()) if len(s) else NAN), NAN, "heights (series)"
 
 
 def series_min_scaled(t, run, stage):
-    s = _series(t, run)
+    s = _early(t, run)
     if not len(s):
         return NAN, NAN, "heights (series)"
     low = s.loc[s["sigma_base"].idxmin()]
@@ -85,16 +96,20 @@ def drop(t, run, stage):
     return _one(t.stage("heights", parent, label), "sigma_base") / low, NAN, table
 
 
-def travel_to_min(t, run, stage):
-    s = _series(t, run)
+def travel_drop_done(t, run, stage):
+    """The first travel (d) where sigma_base has made DROP_DONE of its drop from the original packing's
+    to the minimum (series_min); the first sample's travel where the drop was over before it."""
+    s = _early(t, run)
+    parent, label = _original(t, run)
     if not len(s):
         return NAN, NAN, "heights (series)"
-    near = s[s["sigma_base"] <= (1 + NEAR_MIN) * s["sigma_base"].min()]
-    return float(near["travel"].iloc[0]), NAN, "heights (series)"
+    original, low = _one(t.stage("heights", parent, label), "sigma_base"), s["sigma_base"].min()
+    done = s[s["sigma_base"] <= low + (1 - DROP_DONE) * (original - low)]
+    return float(done["travel"].iloc[0]), NAN, "heights (series)"
 
 
 def travel_half_drop(t, run, stage):
-    s = _series(t, run)
+    s = _early(t, run)
     parent, label = _original(t, run)
     if not len(s):
         return NAN, NAN, "heights (series)"
@@ -135,7 +150,7 @@ def series_janssen_rms(t, run, stage, travel):
 
 def series_rms_ratio(t, run, stage):
     f = _janssen_series(t, run)
-    start, _, _ = travel_to_min(t, run, stage)
+    start, _, _ = travel_drop_done(t, run, stage)
     after = f[f["travel"] > start] if len(f) else f
     relaxed = _one(t.stage("fits", run, "relax", model="janssen"), "rms")
     return (float(after["rms"].median()) / relaxed if len(after) else NAN), NAN, "fits (series)"
@@ -178,13 +193,18 @@ def bottom_kept(t, run, stage):
 #: name -> function(tables, run, stage, *args) -> (value, stderr, table)
 OBSERVABLES = dict(col=col, rms_ratio=rms_ratio, flatness=flatness, ratio_to_original=ratio_to_original, height_change=height_change,
                    relax_change=relax_change, series_min=series_min, series_min_scaled=series_min_scaled, drop=drop,
-                   travel_to_min=travel_to_min, travel_half_drop=travel_half_drop, rise_from_min=rise_from_min,
+                   travel_drop_done=travel_drop_done, travel_half_drop=travel_half_drop, rise_from_min=rise_from_min,
                    over_min=over_min, late_change=late_change, series_janssen_rms=series_janssen_rms,
                    series_rms_ratio=series_rms_ratio, front_order=front_order, relax_time=relax_time,
                    kappa_over_original=kappa_over_original, bottom_kept=bottom_kept, **ZETA_OBSERVABLES)
 
 
 def measure(t: Tables, obs, run: str, stage: str) -> tuple[float, float, str]:
-    value, err, table = OBSERVABLES[obs.name](t, run, stage, *obs.args)
+    """(value, stderr, table) of ``obs`` at a run's state; nan where the tables lack what it reads (an
+    analysis of a campaign without that table or column: a few runs, no series, no contacts)."""
+    try:
+        value, err, table = OBSERVABLES[obs.name](t, run, stage, *obs.args)
+    except (KeyError, IndexError, ZeroDivisionError):
+        return NAN, NAN, ""
     value = float(value) if value is not None and np.isfinite(value) or value == math.inf else NAN
     return value, float(err) if err is not None else NAN, table

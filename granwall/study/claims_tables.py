@@ -51,7 +51,7 @@ def report_table(report: Path, name: str) -> pd.DataFrame:
     for line in lines[start + 1:]:
         if line.startswith("|"):
             rows.append([cell.strip() for cell in line.strip("|").split("|")])
-        elif rows:
+        elif rows or line.strip():      # the table follows its header line, or there is none
             break
     return pd.DataFrame(rows[2:], columns=rows[0]) if len(rows) > 2 else pd.DataFrame()
 
