@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granwall.report import figures
+from granwall.report import figures, states
 
 Z = np.arange(2.5, 86.0, 1.0)
 
@@ -74,3 +74,63 @@ def test_many_runs_keep_one_entry_each_and_the_fits_out_of_the_legend():
     legend = fig.axes[0].get_legend()
     assert [t.get_text() for t in legend.get_texts()] == [f"run {i}" for i in range(9)]
     assert "fit" in legend.get_title().get_text()
+
+
+# ---- the figures across runs: Figs. 4 and 6 and the series, a campaign of many swept states ---------
+
+def campaign_runs() -> list[dict]:
+    """paper-small-stop's kind of campaign: 3 seeds x (v_s, travel) x stop, and a mu_wall sweep; every
+    travel-5 run flagged. Names as model.campaign makes them (the sweep point, then a 10-hex hash)."""
+    runs = [dict(run="packing-0123456789", wall_velocity=None, flagged=False)]
+    for seed in (11, 12, 58712):
+        for v, dz in ((0.01, 0.3), (0.01, 5), (0.1, 1.6)):
+            for stop in (0, 1):
+                runs.append(dict(run=f"c_seed{seed}_v+{v:g}_dz{dz:g}_stoptime{stop}-{len(runs):010x}",
+                                 wall_velocity=v, flagged=dz == 5))
+    runs += [dict(run=f"m_v+0.01_muwall{mu:g}-{len(runs) + i:010x}", wall_velocity=0.01, flagged=False)
+             for i, mu in enumerate((0.3, 0.5, 0.7))]
+    return runs
+
+
+def test_fig04_of_many_runs_names_each_colour_and_state_once_and_marks_the_flagged():
+    runs = campaign_runs()[:19]
+    curves = [dict(z=Z, sigma_zz=janssen(8.0 + i * 0.5), label=r["run"], **r) for i, r in enumerate(runs)]
+    fig = figures.profiles_figure(curves, "Fig. 4 style: final profiles", 2.0)
+    assert figures.legend_problems(fig) == []
+    texts = [t.get_text() for leg in _legends(fig) for t in leg.get_texts()]
+    assert "original packing" in texts and any("0.01" in t for t in texts) and any("0.1" in t for t in texts)
+    assert {"Δz = 0.3 d, stopped at once", "Δz = 5 d, stop over 1 τ", "Δz = 1.6 d, stop over 1 τ"} <= set(texts)
+    assert states.FLAGGED in texts
+    crossed = [line for line in fig.axes[0].get_lines() if line.get_marker() == "x"]
+    assert len(crossed) == sum(r["flagged"] for r in runs)
+
+
+def test_fig06_gives_every_swept_field_its_own_symbol_and_flagged_points_open():
+    rows = [dict(r, janssen_length=10.0 + i, janssen_length_stderr=0.1, kappa=0.5, kappa_stderr=0.01, radius=5.0)
+            for i, r in enumerate(campaign_runs()) if r["wall_velocity"]]
+    fig = figures.kappa_figure(rows)
+    assert figures.legend_problems(fig) == []
+    texts = [t.get_text() for leg in _legends(fig) for t in leg.get_texts()]
+    mu_rows = [r for r in rows if "muwall" in r["run"]]
+    styles = states.Styles({r["run"]: r["wall_velocity"] for r in rows})
+    assert len({(styles.marker(r["run"]), styles.state_colour(r["run"])) for r in mu_rows}) == 3
+    assert any("μ_w = 0.7" in t for t in texts) and states.FLAGGED + ": open" in texts
+    points = [line for line in fig.axes[1].get_lines() if line.get_linestyle() == "None" and line.get_marker() != "s"]
+    assert sum(line.get_markerfacecolor() == "none" for line in points) == sum(r["flagged"] for r in rows)
+
+
+def test_the_series_are_on_a_log_travel_axis_with_short_legends():
+    rows = [dict(run=r["run"], label=r["run"], wall_velocity=r["wall_velocity"], travel=t, pile_height=86 + t,
+                 sigma_base=8 + 20 * np.exp(-t / 0.02), packing_fraction=0.59, flagged=r["flagged"])
+            for r in campaign_runs()[1:] for t in np.linspace(0.002, 1.6, 50)]
+    fig = figures.series_fig(rows)
+    assert figures.legend_problems(fig) == []
+    assert fig.axes[2].get_xscale() == "log"
+    texts = [t.get_text() for leg in _legends(fig) for t in leg.get_texts()]
+    assert states.FLAGGED in texts and "μ_w = 0.3" in texts
+
+
+def _legends(fig):
+    from matplotlib.legend import Legend
+
+    return [c for ax in fig.axes for c in ax.get_children() if isinstance(c, Legend)]

@@ -169,7 +169,8 @@ def _figures(c, name: str | None, folder: Path) -> list[Path]:
         snaps, panels, z0 = c.dz[name]
         band = max(2.0, min(10.0, z0 / 4.0))
         out += figures.snapshot(snaps, snaps[0][1], c.setups[name].radius, folder / f"fig01_snapshot_{tag}", band)
-        if panels:
+        if panels:   # each interval's panel with the flag of the state it ends in
+            panels = [p | {"label": p["label"] + flag_mark(c, name, p["label"].split(" ")[-1])} for p in panels]
             out += figures.dz_figure(panels, c.setups[name].radius, folder / f"fig08_dz_{tag}", title)
     panels = [{"label": f"{name}: {lb}{flag_mark(c, name, lb)}", "hists": h}
               for lb, h in c.zeta.get(name, {}).items()]
@@ -291,7 +292,8 @@ def _summary_figures(c, folder: Path) -> list[Path]:
             last = list(ends)[-1]
             prof, z0, fitted = ends[last]
             prof = prof[prof["z"] <= z0 + 2.0]
-            curves.append(dict(z=prof["z"], sigma_zz=prof["sigma_zz"], fit=fitted,
+            curves.append(dict(z=prof["z"], sigma_zz=prof["sigma_zz"], fit=fitted, run=name,
+                               wall_velocity=runs[name].get("wall_velocity"), flagged=bool(flag_mark(c, name, last)),
                                fit_model=runs[name].get("paper_fit"),
                                label=f"{name}: {figures.velocity_text(runs[name].get('wall_velocity'))}"
                                      f"{flag_mark(c, name, last)}"))
@@ -300,15 +302,19 @@ def _summary_figures(c, folder: Path) -> list[Path]:
                                 "Fig. 4 style: final profiles, original packings and upward moves (downward: fig07)")
     moved = [dict(wall_velocity=r["wall_velocity"], janssen_length=r.get("janssen_l"),
                   janssen_length_stderr=r.get("janssen_l_stderr"), kappa=r.get("janssen_kappa"),
-                  kappa_stderr=r.get("janssen_kappa_stderr"), radius=c.setups[r["run"]].radius)
+                  kappa_stderr=r.get("janssen_kappa_stderr"), radius=c.setups[r["run"]].radius, run=r["run"],
+                  flagged=bool(flag_mark(c, r["run"], str(r.get("stage")))))
              for r in c.rows["runs"] if r.get("wall_velocity") and not downward(r) and r.get("janssen_l") is not None
              and not (isinstance(r.get("janssen_l"), float) and math.isnan(r["janssen_l"])) and r["run"] in c.setups]
     if moved:
         out += figures.kappa_plot(moved, folder / "fig06_kappa")
     label = lambda r: f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"  # noqa: E731
-    up = [r | {"label": label(r)} for r in c.series if not downward(r)]
+    up = [r | {"label": label(r), "flagged": bool(flag_mark(c, r["run"], "move_wall"))}
+          for r in c.series if not downward(r)]
     if up:
         out += figures.series_figure(up, folder / "series_heights")
+    label = lambda r: (f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"  # noqa: E731 - flagged, all
+                       f"{flag_mark(c, r['run'], 'move_wall')}")
     down = [r | {"label": label(r)} for r in c.series if downward(r)]
     if down:
         ends = [dict(label=label(runs[h["run"]] | {"run": h["run"]}), travel=h["travel"],

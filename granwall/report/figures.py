@@ -19,9 +19,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from granwall.analysis import fits  # noqa: E402
+from granwall.report import states  # noqa: E402
 
 SIGMA_LABEL = r"$\sigma_{zz}$ ($mg/d^2$)"
 Z_LABEL = r"$z$ ($d$)"
@@ -97,6 +99,8 @@ def profiles_figure(curves: list[dict], title: str = "", base_top: float | None 
     legend (stage ends and fits) sits below the axes, never over the data."""
     series = [c for c in curves if c.get("source") == "series" and c.get("travel") is not None]
     others = [c for c in curves if not (c.get("source") == "series" and c.get("travel") is not None)]
+    if others and all("run" in c for c in others) and not series:
+        return _runs_profiles(others, title, base_top)
     fig, axes = plt.subplots(1, 2 if series else 1, figsize=(11.5 if series else 6.4, 5.2), squeeze=False)
     ax = axes[0][0]
     if base_top:
@@ -123,6 +127,29 @@ def profiles_figure(curves: list[dict], title: str = "", base_top: float | None 
     if handles:
         ax.legend(handles, labels, fontsize=6.5, loc="upper left", bbox_to_anchor=(0.0, -0.13),
                   ncol=3 if len(labels) > 6 else 2, frameon=False, title=note, title_fontsize=6.5)
+    return fig
+
+
+def _runs_profiles(curves: list[dict], title: str, base_top: float | None):
+    """Fig. 4: the final profile of each of many runs (each curve with its ``run``, ``wall_velocity``,
+    ``flagged``): colour v_s, line style the other swept fields (travel, dt, stop, ...), crosses a
+    flagged state, the original packings black; the legends right of the axes list each colour and
+    style once. The fits are in fig05_fits_<run> and the fits table."""
+    fig, ax = plt.subplots(figsize=(9.6, 5.2))
+    if base_top:
+        ax.axvspan(0, base_top, color="0.9", zorder=0)
+    styles = states.Styles({c["run"]: c.get("wall_velocity") for c in curves})
+    for c in curves:
+        packing = styles.state.get(c["run"]) == "original packing"
+        z = np.asarray(c["z"], float)
+        ax.plot(z, c["sigma_zz"], ls="-" if packing else styles.line(c["run"]), color=styles.colour(c["run"]),
+                lw=1.6 if packing else 1.1, marker="x" if c.get("flagged") else None, markevery=max(1, len(z) // 10),
+                ms=5)
+    ax.set_xlabel(Z_LABEL)
+    ax.set_ylabel(SIGMA_LABEL)
+    ax.set_ylim(bottom=0)
+    panel_title(ax, title + " (fits: fig05_fits_<run>, fits table)", 10)
+    states.place(ax, styles, "line", any(c.get("flagged") for c in curves), max_entries=MAX_LEGEND)
     return fig
 
 
@@ -175,14 +202,15 @@ def _series_map(fig, ax, series: list[dict], base_top: float | None) -> None:
 
 def legend_problems(fig) -> list[str]:
     """What makes a figure's legends unreadable: more than MAX_LEGEND entries, or a legend over
-    the plotted area of any axes (display coordinates, after drawing)."""
+    the plotted area of any axes (display coordinates, after drawing). Every legend counts, also a
+    second one an axes keeps beside its own."""
+    from matplotlib.legend import Legend  # noqa: PLC0415
+
     fig.canvas.draw()
     problems = []
     panels = [a for a in fig.axes if a.get_label() != "<colorbar>"]
-    for ax in fig.axes:
-        legend = ax.get_legend()
-        if legend is None:
-            continue
+    legends = list(fig.legends) + [c for ax in fig.axes for c in ax.get_children() if isinstance(c, Legend)]
+    for legend in dict.fromkeys(legends):
         n = len(legend.get_texts())
         if n > MAX_LEGEND:
             problems.append(f"legend of {n} entries (> {MAX_LEGEND})")
@@ -228,31 +256,46 @@ PAPER_MU_WALL = 0.5
 
 
 def kappa_plot(rows: list[dict], stem: Path) -> list[Path]:
-    """Fig. 6: the scaled Janssen length l/R and kappa against |v_s| (d/tau), up (+z) and down (-z)
-    moves, with standard errors; the paper's two quoted values (R = 10 d) as open squares.
-    rows: {wall_velocity, janssen_length, janssen_length_stderr, kappa, kappa_stderr, radius}."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.2, 5.8), sharex=True)
-    for sign, marker, name in ((1, "o", "granwall, up (+z)"), (-1, "v", "granwall, down (-z)")):
-        sel = [r for r in rows if np.sign(r["wall_velocity"]) == sign and r.get("janssen_length") is not None]
-        if not sel:
-            continue
-        v = [abs(r["wall_velocity"]) for r in sel]
-        radius = np.array([r.get("radius", np.nan) for r in sel], float)
-        l_err = np.array([r.get("janssen_length_stderr", np.nan) for r in sel], float)
-        a1.errorbar(v, np.array([r["janssen_length"] for r in sel]) / radius, yerr=l_err / radius, fmt=marker,
-                    capsize=2, label=name)
-        a2.errorbar(v, [r["kappa"] for r in sel], yerr=[r.get("kappa_stderr", np.nan) for r in sel], fmt=marker,
-                    capsize=2, label=name)
+    """Fig. 6 (kappa_figure), saved."""
+    return save(kappa_figure(rows), stem)
+
+
+def kappa_figure(rows: list[dict]):
+    """Fig. 6: the scaled Janssen length l/R and kappa against |v_s| (d/tau), with standard errors;
+    each state (every swept field but v_s and the seed: travel, dt, stop, mu_w, ...) its own colour and
+    marker, a flagged state open; the paper's two quoted values (R = 10 d) as open black squares.
+    rows: {run, wall_velocity, janssen_length, janssen_length_stderr, kappa, kappa_stderr, radius, flagged}."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8.2, 5.8), sharex=True)
+    rows = [r for r in rows if r.get("janssen_length") is not None]
+    styles = states.Styles({r.get("run", str(i)): r["wall_velocity"] for i, r in enumerate(rows)})
+    for i, r in enumerate(rows):
+        name = r.get("run", str(i))
+        colour, marker = styles.state_colour(name), styles.marker(name)
+        face = "none" if r.get("flagged") else colour
+        radius = r.get("radius", np.nan)
+        v = abs(r["wall_velocity"])
+        a1.errorbar([v], [r["janssen_length"] / radius], yerr=[r.get("janssen_length_stderr", np.nan) / radius],
+                    fmt=marker, color=colour, mfc=face, capsize=2)
+        a2.errorbar([v], [r["kappa"]], yerr=[r.get("kappa_stderr", np.nan)], fmt=marker, color=colour, mfc=face,
+                    capsize=2)
     v_paper, k_paper = list(PAPER_KAPPA), np.array(list(PAPER_KAPPA.values()))
-    a1.plot(v_paper, 1.0 / (2.0 * k_paper * PAPER_MU_WALL), "s", mfc="none", color="k", label="paper (R = 10 d)")
-    a2.plot(v_paper, k_paper, "s", mfc="none", color="k", label="paper (R = 10 d)")
+    a1.plot(v_paper, 1.0 / (2.0 * k_paper * PAPER_MU_WALL), "s", mfc="none", color="k", ms=8)
+    a2.plot(v_paper, k_paper, "s", mfc="none", color="k", ms=8)
     a1.set_ylabel(r"$l / R$")
     a2.set_ylabel(r"$\kappa = R / 2\mu_w l$")
-    a2.set_xlabel(r"$|v_s|$ ($d/\tau$)")
+    a2.set_xlabel(r"$|v_s|$ ($d/\tau$), upward moves")
     a2.set_xscale("log")
-    a1.legend(fontsize=7)
+    handles, labels = styles.symbol_legend("marker", False, MAX_LEGEND, coloured=True)
+    if handles:
+        a1.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False,
+                  title="each state (all swept fields but v_s)", title_fontsize=7)
+    handles, labels = [Line2D([], [], color="k", lw=0, marker="s", mfc="none", ms=8)], ["paper (R = 10 d)"]
+    if any(r.get("flagged") for r in rows):
+        handles.append(Line2D([], [], color="0.3", lw=0, marker="o", mfc="none", ms=7))
+        labels.append(states.FLAGGED + ": open")
+    a2.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     a1.set_title("Fig. 6: after wall movement and relaxation", fontsize=10)
-    return save(fig, stem)
+    return fig
 
 
 def dz_figure(panels: list[dict], radius: float, stem: Path, title: str = "") -> list[Path]:
@@ -333,20 +376,35 @@ def balance_figure(curves: list[dict], stem: Path, title: str = "", base_top: fl
 
 
 def series_figure(rows: list[dict], stem: Path) -> list[Path]:
+    """The movement's series (series_fig), saved."""
+    return save(series_fig(rows), stem)
+
+
+def series_fig(rows: list[dict]):
     """Pile height z0 (d), saturation stress (mg/d^2) and packing fraction against the wall travel
-    Delta z (d) during the movement; rows: {label, travel, pile_height, sigma_base, packing_fraction}."""
-    fig, axes = plt.subplots(3, 1, figsize=(5.5, 7), sharex=True)
-    for label in dict.fromkeys(r["label"] for r in rows):
-        sel = [r for r in rows if r["label"] == label]
+    Delta z (d) during the movement, on a log travel axis (the stress drops within ~0.1 d); colour: v_s,
+    line style: the other swept fields, crosses: a flagged end of the move.
+    rows: {run, label, wall_velocity, travel, pile_height, sigma_base, packing_fraction, flagged}."""
+    fig, axes = plt.subplots(3, 1, figsize=(8.4, 7), sharex=True)
+    names = list(dict.fromkeys(r.get("run", r["label"]) for r in rows))
+    styles = states.Styles({n: next(r.get("wall_velocity") for r in rows if r.get("run", r["label"]) == n)
+                            for n in names})
+    for name in names:
+        sel = [r for r in rows if r.get("run", r["label"]) == name and abs(r["travel"]) > 0]
         x = [abs(r["travel"]) for r in sel]
+        flagged = any(r.get("flagged") for r in sel)
         for ax, key in zip(axes, ("pile_height", "sigma_base", "packing_fraction")):
-            ax.plot(x, [r[key] for r in sel], "o-", ms=3, label=label)
+            ax.plot(x, [r[key] for r in sel], ls=styles.line(name), color=styles.colour(name), lw=1,
+                    marker="x" if flagged else None, markevery=max(1, len(x) // 12), ms=5)
     axes[0].set_ylabel(r"pile height $z_0$ ($d$)")
     axes[1].set_ylabel(r"$\sigma_{zz}$ near the base ($mg/d^2$)")
     axes[2].set_ylabel(r"packing fraction $\phi$")
-    axes[2].set_xlabel(r"wall travel $|\Delta z|$ ($d$)")
-    axes[0].legend(fontsize=7)
-    return save(fig, stem)
+    axes[2].set_xlabel(r"wall travel $|\Delta z|$ ($d$), log axis")
+    axes[2].set_xscale("log")
+    states.place(axes[0], styles, "line", any(r.get("flagged") for r in rows), symbols_ax=axes[1],
+                 max_entries=MAX_LEGEND)
+    axes[0].set_title("the movement's series (Figs. 2, 3: the drop and the rise)", fontsize=9)
+    return fig
 
 
 def downward_figure(series: list[dict], ends: list[dict], stem: Path) -> list[Path]:
