@@ -44,3 +44,22 @@ def test_an_unfinished_run_is_refused_with_its_state(rendered, capsys):
 def test_an_unknown_state_point_names_the_ones_there_are(rendered):
     with pytest.raises(CampaignError, match=r"no state point 'demo_v\+9'.*demo_v\+0\.1"):
         folder_for(DEMO, "demo_v+9", rendered)
+
+
+def test_regenerate_sh_makes_every_committed_campaign_and_the_radius_study():
+    """results/regenerate.sh: valid bash; its default list holds every campaign with a committed analysis
+    (results/<name>/runs.csv) and those whose runs only feed the radius study; it prunes by the index and
+    picks the investigations' runs by identity."""
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    script = (root / "results" / "regenerate.sh").read_text()
+    assert subprocess.run(["bash", "-n", str(root / "results" / "regenerate.sh")]).returncode == 0
+    default = re.search(r"campaigns=\(([^)$]*)\)", script).group(1).split()
+    analysed = {p.parent.name for p in (root / "results").glob("*/runs.csv")}
+    assert analysed <= set(default) and {"radius", "claim8-r5"} <= set(default)
+    assert all((root / "campaigns" / f"{name}.yaml").exists() for name in default)
+    assert "granwall.study.radius runs/radius runs/paper-r10 --moves runs/paper-r10 runs/claim8-r5" in script
+    assert "granwall.study.pick" in script and "index.json" in script and "ls " not in script
+    for name in default:                                   # each campaign's cost in the header
+        assert re.search(rf"^#   {re.escape(name)}\s", script, re.M), name

@@ -191,7 +191,7 @@ def test_analyze_decides_the_papers_claims_on_its_runs(small_run, tmp_path):
     assert sorted(set(table["claim"])) == list(range(1, 39))
     assert set(table["verdict"]) <= {"holds", "partly", "differs", "not tested", "not decided"}
     assert (table["verdict"] != "not tested").any()        # the original packing's claims are decided here
-    named = " ".join(table[["value", "context"]].astype(str).to_numpy().ravel())
+    named = " ".join(str(x) for x in table[["value", "context"]].to_numpy().ravel())
     assert set(re.findall(r"([\w.-]+):[0-9a-f]{10}\b", named)) == {"copy"}     # campaign:run of these runs only
     report = (analysis / "report.md").read_text()
     assert report.count("## The paper's claims") == 1 and report.count("<!-- claims:begin -->") == 1
