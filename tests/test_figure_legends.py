@@ -134,3 +134,18 @@ def _legends(fig):
     from matplotlib.legend import Legend
 
     return [c for ax in fig.axes for c in ax.get_children() if isinstance(c, Legend)]
+
+
+def test_the_per_run_figures_keep_their_legends_off_the_data():
+    """Fig. 10's panels and the force balance: the legends sit below the axes."""
+    import pandas as pd
+
+    lo = np.arange(0, 1.0, 0.04)
+    hist = pd.DataFrame(dict(bin_lo=lo, bin_hi=lo + 0.04, density=np.exp(-((lo - 0.2) / 0.1) ** 2) + (lo > 0.95) * 3,
+                             count=np.full(len(lo), 40)))
+    panels = [dict(label=f"a_long_run_name_v+0.01_dz5: {s} ⚠F{i} (flagged)", hists={r: hist for r in figures.ZETA_STYLES})
+              for i, s in enumerate(("settle (original)", "move_wall", "relax"))]
+    assert figures.legend_problems(figures.zeta_fig(panels)) == []
+    curves = [dict(label=f"{s} end", z=Z, force_stress=janssen(9.0) * 78.5, force_balance=janssen(9.0) * 78.0)
+              for s in ("move_wall", "relax", "settle")]
+    assert figures.legend_problems(figures.balance_fig(curves, "a_long_run_name_v+0.01_dz5_stoptime1-0123456789", 2.0)) == []

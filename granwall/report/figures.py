@@ -341,9 +341,14 @@ def panel_title(ax, text: str, fontsize: int = 9) -> None:
 
 
 def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
+    """Fig. 10 (zeta_fig), saved."""
+    return save(zeta_fig(panels), stem)
+
+
+def zeta_fig(panels: list[dict]):
     """Fig. 10: P(zeta) of bulk (solid), wall (dashed), wall top (dot-dashed) contacts per panel.
     Each panel: {label, hists: {region: table with bin_lo, bin_hi, density}}."""
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.4), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 4.0), squeeze=False, sharey=True)
     for ax, p in zip(axes[0], panels):
         for region, h in p["hists"].items():
             if h["count"].sum() == 0:
@@ -352,16 +357,21 @@ def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:
             ax.plot(centre, h["density"], ZETA_STYLES[region], label=f"{ZETA_NAMES[region]} (n={h['count'].sum()})")
         ax.set_xlabel(r"$\zeta = F_t / \mu F_n$")
         panel_title(ax, p["label"])
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:   # below the panel, never over its curves
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
     axes[0][0].set_ylabel(r"$P(\zeta)$")
-    return save(fig, stem)
+    return fig
 
 
 def balance_figure(curves: list[dict], stem: Path, title: str = "", base_top: float | None = None) -> list[Path]:
+    """The force balance (balance_fig), saved."""
+    return save(balance_fig(curves, title, base_top), stem)
+
+
+def balance_fig(curves: list[dict], title: str = "", base_top: float | None = None):
     """Force through the horizontal plane (mg) from the stress (points) and from the weight above
     minus the wall force above (lines), against z (d). Each curve: {label, z, force_stress, force_balance}."""
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = plt.subplots(figsize=(6.4, 5.0))
     if base_top:
         ax.axvspan(0, base_top, color="0.9", zorder=0)
     for c in curves:
@@ -369,10 +379,10 @@ def balance_figure(curves: list[dict], stem: Path, title: str = "", base_top: fl
         ax.plot(c["z"], c["force_balance"], "-", color=line.get_color(), label=f"{c['label']}: weight - wall")
     ax.set_xlabel(Z_LABEL)
     ax.set_ylabel("vertical force through the plane ($mg$)")
-    ax.set_title(title, fontsize=10)
-    if curves:
-        ax.legend(fontsize=7)
-    return save(fig, stem)
+    panel_title(ax, title, 10)
+    if curves:   # below the axes, never over the profiles
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
+    return fig
 
 
 def series_figure(rows: list[dict], stem: Path) -> list[Path]:
@@ -415,7 +425,7 @@ def downward_figure(series: list[dict], ends: list[dict], stem: Path) -> list[Pa
     stress N m g / pi R^2 (dotted) is the most a pile at rest exerts on its base.
     series rows: {label, travel, time_since_move, sigma_bottom, sigma_hydrostatic, base_fraction};
     ends rows: {label, travel, sigma_bottom, base_fraction} (after the relaxation)."""
-    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(13, 5.0))
     colours = {}
     for label in dict.fromkeys(r["label"] for r in series):
         sel = [r for r in series if r["label"] == label and abs(r["travel"]) > 0]
@@ -446,5 +456,5 @@ def downward_figure(series: list[dict], ends: list[dict], stem: Path) -> list[Pa
     a2.set_xscale("log")
     a2.set_xlabel(r"time since the wall started ($\tau$)")
     a1.set_title("during the move (lines), after relaxation (open)", fontsize=9)
-    a1.legend(fontsize=6)
+    a1.legend(fontsize=6, loc="upper left", bbox_to_anchor=(0.0, -0.15), frameon=False)   # below, off the data
     return save(fig, stem)
