@@ -5,6 +5,7 @@ over seeds are the replicates table's."""
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -153,6 +154,9 @@ def test_attach_writes_the_claims_of_one_analysis_into_its_report(tmp_path):
     assert one["verdict"] == "holds" and "paper-r10:81710d4870" in one["value"]  # the run and its table
     report = (folder / "report.md").read_text()
     assert report.count("## The paper's claims") == 1 and "| 2 | 10 d |" in report
+    tally = re.search(r"Verdicts \(one per claim and radius\): (.*)\.", report).group(1)
+    block = report[report.index("| # |"):report.index("<!-- claims:end -->")]
+    assert sum(int(x.rsplit(" ", 1)[1]) for x in tally.split(", ")) == block.count("\n| ")   # one per row
     page = (folder / "report.html").read_text()
     assert page.index("<h2>Summary</h2>") < page.index("<h2>The paper's claims</h2>") < page.index("<h2>Provenance")
     assert "<b>holds</b>" in page and "**" not in page

@@ -40,8 +40,16 @@ def claims_table(folder: Path, campaign: str) -> pd.DataFrame:
     return claims.evaluate(Tables.load_folders([(campaign, Path(folder))]))
 
 
+def tally(table: pd.DataFrame) -> str:
+    """'holds 5, partly 3, ...': the claims' verdicts over the table's rows (claim and radius)."""
+    verdicts = pd.Series([row[4].strip("*").split(":")[0] for row in claims.rows(table)], dtype=object)
+    counts = verdicts.value_counts()
+    order = ("holds", "partly", "differs", "not decided", "not tested")
+    return "Verdicts (one per claim and radius): " + ", ".join(f"{v} {counts[v]}" for v in order if v in counts) + "."
+
+
 def section_markdown(table: pd.DataFrame) -> str:
-    return f"## {TITLE}\n\n{INTRO}\n\n{RULES}\n\n{claims.markdown(table)}"
+    return f"## {TITLE}\n\n{INTRO}\n\n{tally(table)}\n\n{RULES}\n\n{claims.markdown(table)}"
 
 
 def _bold(text: str) -> str:
@@ -52,7 +60,8 @@ def section_html(table: pd.DataFrame) -> str:
     rules = "".join(f"<li>{_bold(item.strip())}</li>" for item in RULES.split("\n* "))
     head = "".join(f"<th>{html.escape(h, quote=False)}</th>" for h in claims.HEADER)
     body = "".join("<tr>" + "".join(f"<td>{_bold(x)}</td>" for x in row) + "</tr>" for row in claims.rows(table))
-    intro = f"<h2>{html.escape(TITLE, quote=False)}</h2><p>{html.escape(INTRO, quote=False)}</p>"
+    intro = (f"<h2>{html.escape(TITLE, quote=False)}</h2><p>{html.escape(INTRO, quote=False)}</p>"
+             f"<p>{html.escape(tally(table), quote=False)}</p>")
     return (f"{intro}<ul>{rules.replace('<li>* ', '<li>')}</ul>"
             f"<div class='scroll'><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>\n")
 
