@@ -5,6 +5,7 @@ over seeds are the replicates table's."""
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -69,7 +70,7 @@ def test_every_claim_once():
     (2, "not tested"),       # the original stress is absolute at R = 10 d: a need not scale with R
     (3, "differs"), (5, "differs"),
     (8, "partly"),           # a drop > 3x, but the scaled minimum is above the paper's
-    (10, "partly"),          # ~0.3 d at 0.1 d/tau only
+    (10, "differs"),         # 90 % of the drop is done within ~0.08 d at every speed (not ~0.3 d)
     (17, "not tested"), (18, "not tested"),   # 100 d and 5.7 d of travel were never run
     (19, "partly"), (21, "not tested"),
     (22, "differs"),         # most relaxations take longer than 10 tau
@@ -119,3 +120,57 @@ def test_value_tests_count_the_uncertainty():
     assert passes(test, Measured(0.9, 0.15, "", ""))
     assert not passes(test, Measured(0.9, 0.05, "", ""))
     assert not passes(Test("above", lo=3.0), Measured(2.0, math.nan, "", ""))
+
+
+# ---- the claims in a report (granwall analyze) ---------------------------------------------------
+
+def test_the_claims_section_goes_after_the_summary_or_at_the_hook_once():
+    from granwall.study.claims_report import BEGIN, END, insert
+
+    page = "# t\n\nintro\n\n## Summary\n\ns\n\n## Provenance\n\np\n"
+    once = insert(page, "## The paper's claims\n\nrows\n", "\n## ")
+    assert once.index("## Summary") < once.index(BEGIN) < once.index(END) < once.index("## Provenance")
+    again = insert(once, "## The paper's claims\n\nnew rows\n", "\n## ")
+    assert again.count(BEGIN) == 1 and "new rows" in again and "\nrows" not in again.replace("new rows", "")
+    hooked = insert("# t\n\n<!-- claims -->\n\n## Runs\n", "## C\n", "\n## ")
+    assert hooked.index(BEGIN) == hooked.index("# t\n\n") + len("# t\n\n")
+    no_summary = insert("<h1>t</h1><h2>Provenance</h2>", "<h2>C</h2>", "<h2>")
+    assert no_summary.index("<h2>C</h2>") < no_summary.index("<h2>Provenance</h2>")
+
+
+def test_attach_writes_the_claims_of_one_analysis_into_its_report(tmp_path):
+    """On a copy of a committed analysis folder: claims.md, claims.csv, the report's section, the index."""
+    import json
+    import shutil
+
+    from granwall.study import claims_report
+
+    folder = tmp_path / "analysis"
+    shutil.copytree(RESULTS / "paper-r10", folder)
+    (folder / "report.html").write_text("<h1>t</h1><h2>Summary</h2><p>s</p><h2>Provenance</h2>")
+    paths = claims_report.attach(folder, "paper-r10")
+    table = pd.read_csv(paths[1])
+    one = table[(table["claim"] == 2) & (table["radius"] == 10.0)].iloc[0]
+    assert one["verdict"] == "holds" and "paper-r10:81710d4870" in one["value"]  # the run and its table
+    report = (folder / "report.md").read_text()
+    assert report.count("## The paper's claims") == 1 and "| 2 | 10 d |" in report
+    tally = re.search(r"Verdicts \(one per claim and radius\): (.*)\.", report).group(1)
+    block = report[report.index("| # |"):report.index("<!-- claims:end -->")]
+    assert sum(int(x.rsplit(" ", 1)[1]) for x in tally.split(", ")) == block.count("\n| ")   # one per row
+    page = (folder / "report.html").read_text()
+    assert page.index("<h2>Summary</h2>") < page.index("<h2>The paper's claims</h2>") < page.index("<h2>Provenance")
+    assert "<b>holds</b>" in page and "**" not in page
+    assert {"claims.md", "claims.csv"} <= set(json.loads((folder / "index.json").read_text())["files"])
+
+
+def test_the_end_of_the_drop_is_not_the_lowest_sample_of_the_flat_valley(tables):
+    """Claim 10: at 0.1 d/tau the stress is in its valley from the first series sample on; the valley's
+    lowest (noisiest) sample lies past 0.3 d, which the travel of the drop's end must not follow."""
+    from granwall.study.claims_observe import travel_drop_done
+
+    run = "paper-small_v+0.1_dz5_dt0.000414-246c1b7e53"
+    s = tables.series("heights", run)
+    s = s[s["travel"] <= 1.6]
+    lowest = float(s.loc[s["sigma_base"].idxmin(), "travel"])
+    done, _, _ = travel_drop_done(tables, run, "series")
+    assert lowest > 0.3 and done == pytest.approx(float(s["travel"].iloc[0]))
