@@ -14,6 +14,7 @@ import json
 import re
 import shutil
 import subprocess
+from html.parser import HTMLParser
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,7 @@ import pytest
 
 from granwall.analysis import fits
 from granwall.report import columns as report_columns, paper as report_paper, provenance as report_provenance
+from granwall.report import logs as report_logs, pages, render
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_profile
 from granwall.report.build import analyze
@@ -50,16 +52,46 @@ def runs_by_kind(root: Path) -> dict:
     return {"packing": packing, "up": up, "down": down}
 
 
-def md_table(md: str, first_header: str, after: str = "") -> pd.DataFrame:
-    """The markdown table whose header row starts with ``| first_header |`` (after text ``after``)."""
-    lines = md[md.index(after):].splitlines() if after else md.splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith(f"| {first_header} |"))
-    rows = []
-    for line in lines[start:]:
-        if not line.startswith("|"):
+def _read_table(lines: list[str], start: int) -> tuple[pd.DataFrame, int]:
+    """The markdown table whose header is lines[start], and the index of the line after it."""
+    rows, end = [], start
+    for end in range(start, len(lines)):
+        if not lines[end].startswith("|"):
             break
-        rows.append([c.strip() for c in re.split(r"(?<!\\)\|", line.strip())[1:-1]])
-    return pd.DataFrame(rows[2:], columns=rows[0])
+        rows.append([c.strip() for c in re.split(r"(?<!\\)\|", lines[end].strip())[1:-1]])
+    else:
+        end = len(lines)
+    return pd.DataFrame(rows[2:], columns=rows[0]), end
+
+
+PART = re.compile(r"^\*Part (\d+) of (\d+) ")
+
+
+def md_table(md: str, first_header: str, after: str = "") -> pd.DataFrame:
+    """The markdown table whose header row starts with ``| first_header |`` (after text ``after``), its
+    parts joined where the report split it."""
+    lines = md[md.index(after):].splitlines() if after else md.splitlines()
+    return table_at(lines, next(i for i, line in enumerate(lines) if line.startswith(f"| {first_header} |")))
+
+
+def table_at(lines: list[str], start: int) -> pd.DataFrame:
+    """The table whose header is lines[start]; where it is part 1 of n (render.split_wide: a
+    '*Part k of n ...*' line before each part, the key columns repeated) the n parts side by side."""
+    table, end = _read_table(lines, start)
+    split = PART.match(lines[start - 2]) if start >= 2 else None
+    for _ in range(int(split[2]) - 1 if split else 0):
+        part, end = _read_table(lines, next(i for i in range(end, len(lines)) if lines[i].startswith("|")))
+        table = pd.concat([table, part[[c for c in part.columns if c not in table.columns]]], axis=1)
+    return table
+
+
+def table_before(lines: list[str], i: int) -> pd.DataFrame:
+    """The table (all its parts) that ends before line ``i``."""
+    heads = [k for k in range(i) if lines[k].startswith("|") and lines[k + 1].startswith("|---")]
+    k = len(heads) - 1
+    while k > 0 and (m := PART.match(lines[heads[k] - 2])) and m[1] != "1":
+        k -= 1
+    return table_at(lines, heads[k])
 
 
 def test_provenance_is_the_runs_parameters(campaign):
@@ -192,14 +224,13 @@ def test_every_column_of_every_table_is_explained(campaign):
     md = (folder / "report.md").read_text()
     assert "(not documented)" not in md
     # every table shown in the report is followed by its columns section, naming exactly its columns
+    # (a table split into parts: the columns of all its parts, the key columns once)
     shown_part, files_part = md.split("## Table files and their columns")
     lines = shown_part.splitlines()
     shown = 0
     for i, line in enumerate(lines):
         if line.startswith("*Columns of "):
-            header = next(lines[j] for j in range(i - 2, 0, -1) if lines[j].startswith("|")
-                          and lines[j + 1].startswith("|---"))
-            table_cols = [c.strip() for c in re.split(r"(?<!\\)\|", header.strip())[1:-1]]
+            table_cols = list(table_before(lines, i).columns)
             doc = md_table("\n".join(lines[i:]), "column")
             assert list(doc["column"]) == table_cols
             assert all(u for u in doc["unit"]) and all(m for m in doc["meaning"])
@@ -274,3 +305,150 @@ def test_the_top_bin_height_reads_a_peak_at_coulomb_against_the_plateau():
     assert top_bin_height(peaked) == pytest.approx(3.0)
     emptied = flat.assign(density=np.where(lo >= 0.96 - 1e-9, 0.25, 1.0))
     assert top_bin_height(emptied) == pytest.approx(0.25)
+
+
+def test_the_report_opens_with_the_result(campaign):
+    root, folder = campaign
+    md = (folder / "report.md").read_text()
+    heads = re.findall(r"^## (.+)$", md, flags=re.M)
+    assert heads[0] == "Result: each run beside the paper"
+    order = [md.index(f"## {h}") for h in ("Result", "Flags", "Figures", "Runs", "Provenance", "Table files")]
+    assert order == sorted(order)
+    summary = md_table(md, "run", "## Result")
+    runs = pd.read_csv(folder / "runs.csv").set_index("run")
+    kinds = runs_by_kind(root)
+    assert list(summary["run"][::2]) == [kinds[k].name for k in ("packing", "up", "down")]
+    assert set(summary["run"][1::2]) == {"↳ paper"}
+    up = summary.set_index("run").loc[kinds["up"].name]
+    assert up["kappa"].startswith(report_paper.with_error(runs.loc[kinds["up"].name, "janssen_kappa"],
+                                                          runs.loc[kinds["up"].name, "janssen_kappa_stderr"], False))
+    assert up["kappa"].endswith("(J)") and up["state"].startswith("+0.1 d/τ over Δz = 0.3 d")
+    assert up["wall share"].startswith(f"{100 * runs.loc[kinds['up'].name, 'wall_fraction']:.1f} %")
+    paper_up = summary.iloc[list(summary["run"]).index(kinds["up"].name) + 1]
+    assert paper_up["kappa"] == "0.44 (J)" and paper_up["z0"] == "+3.7 %"
+    assert summary.iloc[1]["zeta wall"] == "peak ≈ 0.9"  # the paper's original packing
+    pile = runs.loc[kinds["packing"].name, "pile_height"]
+    assert summary.iloc[0]["z0"].startswith(report_paper.num(pile))
+
+
+def test_a_caller_places_its_sections_after_the_result(campaign, tmp_path):
+    root, _ = campaign
+    seen = {}
+
+    def claims(frames):
+        seen.update(frames)
+        return [("h2", "Claims"), ("table", pd.DataFrame({"claim": [1], "verdict": ["holds"]}))]
+
+    folder = analyze(root, out=tmp_path / "analysis", sections=claims)
+    md = (folder / "report.md").read_text()
+    assert {"runs", "heights", "warnings", "provenance"} <= set(seen)  # the analysis' own tables
+    assert md.index("## Result") < md.index("## Claims") < md.index("## Flags")
+    assert md_table(md, "claim", "## Claims")["verdict"].tolist() == ["holds"]
+    index = json.loads((folder / "index.json").read_text())["fingerprint"]
+    assert ":sections:" in index and analyze(root, out=folder, sections=claims) == folder
+    assert json.loads((folder / "index.json").read_text())["fingerprint"] == index  # unchanged: not redone
+
+
+class _Tables(HTMLParser):
+    """Every <table> of a page as rows of cell texts."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables, self.cell = [], None
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "table":
+            self.tables.append([])
+        elif tag == "tr":
+            self.tables[-1].append([])
+        elif tag in ("td", "th"):
+            self.cell = ""
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th"):
+            self.tables[-1][-1].append(self.cell.strip())
+            self.cell = None
+
+    def handle_data(self, data):
+        if self.cell is not None:
+            self.cell += data
+
+
+def html_tables(page: str) -> list[pd.DataFrame]:
+    parser = _Tables()
+    parser.feed(page)
+    return [pd.DataFrame(rows[1:], columns=rows[0]) for rows in parser.tables if rows]
+
+
+def test_no_table_is_wider_than_the_page(campaign):
+    _, folder = campaign
+    tables = html_tables((folder / "report.html").read_text())
+    assert len(tables) > 10
+    for table in tables:
+        assert render.table_chars(table) <= render.PAGE_CHARS, list(table.columns)
+    md = (folder / "report.md").read_text()
+    runs = pd.read_csv(folder / "runs.csv")
+    shown = md_table(md, "run", "## Runs")  # 30-odd columns: shown in parts, rejoined here
+    assert list(shown.columns) == list(pages.runs_table(runs).columns) and len(shown.columns) >= 30
+    assert shown["run"].tolist() == runs["run"].tolist()
+    assert re.search(r"^\*Part 2 of \d+ ", md[md.index("## Runs"):], flags=re.M)
+
+
+def test_split_wide_keeps_the_keys_and_every_column():
+    wide = pd.DataFrame({"run": ["a-very-long-run-name-0123456789"] * 3, "label": ["relax"] * 3,
+                         **{f"column_{k:02d}": [1.23456, 2.5, 3.0] for k in range(32)}})
+    parts = render.split_wide(wide)
+    assert len(parts) > 1 and all(render.table_chars(p) <= render.PAGE_CHARS for p in parts)
+    assert all(list(p.columns[:2]) == ["run", "label"] for p in parts)
+    assert [c for p in parts for c in p.columns[2:]] == list(wide.columns[2:])
+    narrow = wide.iloc[:, :6]
+    assert len(render.split_wide(narrow)) == 1
+
+
+def test_captions_state_the_runs_own_conditions(campaign):
+    root, folder = campaign
+    md = (folder / "report.md").read_text()
+    kinds = runs_by_kind(root)
+    captions = dict(re.findall(r"^\*(fig\w+[^:]*): (.*)\*$", md, flags=re.M))
+    up, down = kinds["up"], kinds["down"]
+    dt = f"dt = {up.timestep:g} τ"
+    text = captions[f"fig02_profiles_{up.name}"]
+    assert text.startswith("granwall, +0.1 d/τ over Δz = 0.3 d (3 τ), stopped at once, relaxed") and dt in text
+    assert "R = 3 d" in text and "Beside it the paper's Fig. 2: " in text and "v_s = 1e-2 d/τ" in text
+    assert text.index("+0.1 d/τ") < text.index("1e-2 d/τ")  # the run's own first
+    text = captions[f"fig02_profiles_{down.name}"]
+    assert text.startswith("granwall, -0.1 d/τ") and "the paper's Fig. 7: " in text and "-1e-4 d/τ" in text
+    assert "original packing (settle end)" in captions[f"fig02_profiles_{kinds['packing'].name}"]
+    for stem, text in captions.items():
+        assert text.startswith("granwall, ") or not stem.startswith(("fig0", "fig1")), stem
+
+
+def test_warning_counts_count_every_log_line(campaign, tmp_path):
+    root, folder = campaign
+    table = pd.read_csv(folder / "warnings.csv")
+    for row in table.itertuples():
+        run = load_run(root / row.run)
+        lines = [line.rstrip() for log in run.folder.logs() for line in log.read_text().splitlines()]
+        assert row.count == lines.count(row.warning) >= 1
+    # a warning printed three more times counts three more
+    copy = tmp_path / "small"
+    shutil.copytree(root, copy, ignore=shutil.ignore_patterns("analysis"))
+    name, text = table.iloc[0]["run"], table.iloc[0]["warning"]
+    run = load_run(copy / name)
+    with run.folder.log.open("a") as log:
+        log.write(f"{text}\n" * 3)
+    counts = report_logs.warning_counts({name: run}, table[table["run"] == name][["run", "warning"]])
+    assert counts["count"].iloc[0] == table.iloc[0]["count"] + 3
+    md = (folder / "report.md").read_text()
+    assert f"{int(table['count'].sum())} LAMMPS warning lines ({len(table)} distinct)" in md
+
+
+def test_titles_wrap_between_words_and_name_parts():
+    from granwall.report.figures import wrap_title  # noqa: PLC0415
+
+    assert wrap_title("packing-b0ac3fd2a1:settle", 14).splitlines() == ["packing-", "b0ac3fd2a1:", "settle"]
+    lines = wrap_title(r"Fig. 2 style: demo_v+0.1-561b0b5461: $v_s = -0.1\,d/\tau$", 30).splitlines()
+    assert lines == ["Fig. 2 style: demo_v+0.1-", "561b0b5461:", r"$v_s = -0.1\,d/\tau$"]  # never inside $...$
+    assert wrap_title("short title", 20) == "short title"
+    for line in wrap_title("the wall moves up at a speed of one tenth", 12).splitlines():
+        assert len(line) <= 12 and not line.startswith(" ")

@@ -11,6 +11,7 @@ Units: lengths d, times tau, forces mg, stresses mg/d^2.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import math
 import multiprocessing as mp
@@ -27,18 +28,28 @@ from granwall.runfolder import RunFolderError
 CODE = [Path(__file__).resolve().parents[1] / "analysis", Path(__file__).resolve().parent]
 
 
-def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1, pdf: bool = False) -> Path:
+def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1, pdf: bool = False,
+            sections=None) -> Path:
     """Analyse every run under ``outdir``; write tables (CSV + Parquet), figures (PNG; PDF too with ``pdf``),
     report.md and report.html into ``out`` (default OUTDIR/analysis) and return that folder.
     Runs whose status is not "done" are listed in the runs table but not analysed. Unchanged
     inputs (see the module doc) are not analysed again unless ``force``. ``jobs``: processes that
-    draw the figures."""
+    draw the figures.
+
+    The report opens with the result: each run's headline numbers beside the paper's
+    (report.summary), then ``sections``, then the flags, the figures, the tables and the provenance
+    last. ``sections`` is the hook for what a caller above this layer adds there (the claims table
+    of granwall.study.claims: the report never imports study): either a list of report blocks
+    (report.render: ("h2", text), ("p", text), ("table", DataFrame), ...), or a callable
+    ``sections(frames) -> blocks`` called with this analysis' tables (name -> DataFrame, as written)
+    once they are computed, so that the claims can be judged on this very analysis. The blocks'
+    text, or the callable's name and module source, enters the fingerprint."""
     outdir = Path(outdir)
     out = Path(out) if out is not None else outdir / ANALYSIS
     runs = {r.name: r for r in discover_runs(outdir) if r.path.resolve() != out.resolve()}
     if not runs:
         raise RunFolderError(f"{outdir}: no run folders to analyse (folders holding a manifest.json)")
-    stamp = fingerprint(runs.values()) + (":pdf" if pdf else "")
+    stamp = fingerprint(runs.values()) + (":pdf" if pdf else "") + sections_stamp(sections)
     if not force and _up_to_date(out, stamp):
         return out
     out.mkdir(parents=True, exist_ok=True)
@@ -48,6 +59,7 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
     staging.mkdir()
     from granwall.report.pages import write_pages  # noqa: PLC0415 - heavy imports only when there is work
     from granwall.report.provenance import provenance  # noqa: PLC0415
+    from granwall.report.logs import warning_counts  # noqa: PLC0415
     from granwall.analysis.collect import collect  # noqa: PLC0415
     from granwall.analysis.replicates import replicates  # noqa: PLC0415
 
@@ -58,13 +70,27 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
         figures.FORMATS = ("png", "pdf") if pdf else ("png",)
         figs = draw(c, staging, jobs)
         frames = c.frames() | {"provenance": provenance(runs)}
+        frames["warnings"] = warning_counts(runs, frames["warnings"])  # a count per distinct warning
         frames["replicates"] = replicates(frames["runs"], {n: r.params for n, r in runs.items()})
         files = [p for name, df in frames.items() for p in write_table(df, staging / name)]
-        files += write_pages(frames, figs, staging)
+        extra = sections(frames) if callable(sections) else list(sections or [])
+        files += write_pages(frames, figs, staging, extra)
         publish(staging, out, files + figs, stamp)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return out
+
+
+def sections_stamp(sections) -> str:
+    """The fingerprint's part for ``sections`` (see analyze): '' for none."""
+    if not sections:
+        return ""
+    if callable(sections):
+        source = inspect.getsourcefile(sections) or ""
+        text = getattr(sections, "__qualname__", repr(sections)) + (Path(source).read_text() if source else "")
+    else:
+        text = "".join(b[1].to_csv() if len(b) > 1 and hasattr(b[1], "to_csv") else repr(b) for b in sections)
+    return ":sections:" + hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def fingerprint(runs) -> str:
@@ -168,7 +194,8 @@ def _figures(c, name: str | None, folder: Path) -> list[Path]:
     if name in c.dz:
         snaps, panels, z0 = c.dz[name]
         band = max(2.0, min(10.0, z0 / 4.0))
-        out += figures.snapshot(snaps, snaps[0][1], c.setups[name].radius, folder / f"fig01_snapshot_{tag}", band)
+        titled = [(label.replace(":", ": "), snap) for label, snap in snaps]  # 'packing-…: settle' wraps there
+        out += figures.snapshot(titled, snaps[0][1], c.setups[name].radius, folder / f"fig01_snapshot_{tag}", band)
         if panels:
             out += figures.dz_figure(panels, c.setups[name].radius, folder / f"fig08_dz_{tag}", title)
     panels = [{"label": f"{name}: {lb}{flag_mark(c, name, lb)}", "hists": h}
@@ -190,6 +217,20 @@ def flag_mark(c, run: str, label: str) -> str:
 
     found = marks(pd.DataFrame(c.rows["validity"])).get((run, label))
     return f" ⚠{found[0]} (flagged)" if found else ""
+
+
+def run_marks(c) -> dict[str, str]:
+    """Run -> ' ⚠F<j>, F<k> (flagged)' for the flagged stage-end states of its move and relaxation
+    (what the series and fig07 draw); runs without one are left out."""
+    import pandas as pd  # noqa: PLC0415
+
+    from granwall.report.paper import marks  # noqa: PLC0415
+
+    found, out = marks(pd.DataFrame(c.rows["validity"])), {}
+    for run, label in found:
+        if label in ("move_wall", "relax"):
+            out[run] = out.get(run, []) + [found[(run, label)][0]]
+    return {run: f" ⚠{', '.join(names)} (flagged)" for run, names in out.items()}
 
 
 def original_end(c, name: str):
@@ -300,12 +341,14 @@ def _summary_figures(c, folder: Path) -> list[Path]:
                                 "Fig. 4 style: final profiles, original packings and upward moves (downward: fig07)")
     moved = [dict(wall_velocity=r["wall_velocity"], janssen_length=r.get("janssen_l"),
                   janssen_length_stderr=r.get("janssen_l_stderr"), kappa=r.get("janssen_kappa"),
-                  kappa_stderr=r.get("janssen_kappa_stderr"), radius=c.setups[r["run"]].radius)
+                  kappa_stderr=r.get("janssen_kappa_stderr"), radius=c.setups[r["run"]].radius,
+                  run=r["run"], flag=flag_mark(c, r["run"], r.get("stage")).strip())  # flag: '' or '⚠F<k> (flagged)'
              for r in c.rows["runs"] if r.get("wall_velocity") and not downward(r) and r.get("janssen_l") is not None
              and not (isinstance(r.get("janssen_l"), float) and math.isnan(r["janssen_l"])) and r["run"] in c.setups]
     if moved:
         out += figures.kappa_plot(moved, folder / "fig06_kappa")
-    label = lambda r: f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"  # noqa: E731
+    flagged = run_marks(c)
+    label = lambda r: f"{r['run']} ({figures.velocity_text(r['wall_velocity'])}){flagged.get(r['run'], '')}"  # noqa: E731
     up = [r | {"label": label(r)} for r in c.series if not downward(r)]
     if up:
         out += figures.series_figure(up, folder / "series_heights")

@@ -1,5 +1,7 @@
-"""The paper's Figs. 1-10 as the report cites them: a shortened caption and the paper's statement
-with its values (Landry & Grest, PRE 69, 031303 (2004)). Units: d, tau, mg, mg/d^2."""
+"""The paper's Figs. 1-10 as the report cites them: a shortened caption, the paper's statement
+with its values and the paper's conditions for each figure (Landry & Grest, PRE 69, 031303 (2004)), and
+the captions of granwall's figures: their runs' own conditions with the paper's beside them.
+Units: d, tau, mg, mg/d^2."""
 
 #: Fig. number -> (shortened caption, the paper's statement and values).
 PAPER = {
@@ -44,3 +46,66 @@ PAPER = {
          "relaxation at 1e-2 the peak at 1 persists and low-ζ contacts are added; at 5e-4 nothing changes on "
          "relaxation."),
 }
+
+#: Fig. number -> the paper's conditions for that figure (its system: N = 50,000, R = 10 d, dt = 1e-4 τ,
+#: unless named), quoted beside each granwall figure's own conditions.
+PAPER_CONDITIONS = {
+    1: "N = 20,000; v_s = 0.1 d/τ for 1e3 τ (Δz = 100 d), stopped, relaxed",
+    2: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s = 1e-2 d/τ, profiles at t = 0, 100 τ (Δz = d) and 700 τ (Δz = 7 d)",
+    3: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s = 1e-4 d/τ (every 200 τ) and 5e-4 d/τ (to 1.14e4 τ, Δz = 5.7 d)",
+    4: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s = 1e-1 … 1e-5 d/τ for 1e3 τ, stopped, relaxed",
+    5: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s = 0.1 d/τ over Δz = 100 d and 5e-4 d/τ over 5.7 d, stopped, relaxed",
+    6: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s ≥ 1e-3 d/τ for 1e3 τ, 5e-4 d/τ for 1.14e4 τ, stopped, relaxed",
+    7: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s = -1e-4 d/τ, profiles every 1e2 τ",
+    8: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s = 1e-2 d/τ for 1e3 τ, stopped, relaxed",
+    9: "N = 50,000, R = 10 d, dt = 1e-4 τ; v_s = 5e-4 d/τ for 1.14e4 τ (Δz = 5.7 d), stopped, relaxed",
+    10: "N = 50,000, R = 10 d, dt = 1e-4 τ; the original packing; v_s = 1e-2 d/τ (Δz = 5 d) and relaxed; "
+        "5e-4 d/τ (Δz = 5 d)",
+}
+
+
+def _g(v) -> str:
+    return f"{v:.3g}"
+
+
+def _missing(v) -> bool:
+    return v is None or (isinstance(v, float) and v != v)
+
+
+def run_state(row: dict, with_time: bool = True) -> str:
+    """A run's last state in a few words, from its runs-table row: 'original packing (settle end)' or
+    '+0.1 d/τ over Δz = 1 d (10 τ), stopped at once, relaxed' (without ``with_time``: no duration,
+    and the stop only when the wall decelerated)."""
+    stage, v = row.get("stage"), row.get("wall_velocity")
+    if _missing(v):
+        return f"original packing ({stage} end)"
+    text = f"{v:+.3g} d/τ"
+    if not _missing(row.get("travel")):
+        text += f" over Δz = {_g(row['travel'])} d"
+    if with_time and not _missing(row.get("move_time")):
+        text += f" ({_g(row['move_time'])} τ)"
+    stop = row.get("stop_time")
+    if not _missing(stop) and stop > 0:
+        text += f", then to rest over {_g(stop)} τ"
+    elif with_time:
+        text += ", stopped at once"
+    return text + (", relaxed" if stage == "relax" else f", {stage} end")
+
+
+def run_system(setup: dict) -> str:
+    """'dt = 1e-4 τ; N = 1,000, R = 3 d' from a run's provenance row ``setup``."""
+    parts = []
+    if not _missing(setup.get("timestep")):
+        parts.append(f"dt = {setup['timestep']:g} τ")
+    if not _missing(setup.get("particles")) and not _missing(setup.get("radius")):
+        parts.append(f"N = {int(setup['particles']):,}, R = {setup['radius']:g} d")
+    return "; ".join(parts)
+
+
+def figure_caption(stem: str, number: int, runs: list[tuple[dict, dict]]) -> str:
+    """A granwall figure's caption: its runs' own conditions (each (runs-table row, provenance row):
+    their states, then their systems), then the paper's figure and its conditions beside them."""
+    states = " | ".join(dict.fromkeys(run_state(row) for row, _ in runs)) or "no run"
+    systems = " | ".join(dict.fromkeys(s for _, setup in runs if (s := run_system(setup))))
+    own = f"{states}; {systems}" if systems else states
+    return f"{stem}: granwall, {own}. Beside it the paper's Fig. {number}: {PAPER_CONDITIONS[number]}."

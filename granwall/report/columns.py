@@ -27,7 +27,9 @@ TABLES = {
     "dz_hist": "one row per δz bin of an interval",
     "dz_map": "one row per (initial r, initial z) bin of an interval: the mean δz",
     "validity": "one row per stage-end state: the reasons not to take its numbers as results",
-    "warnings": "one row per WARNING line of a run's LAMMPS log",
+    "warnings": "one row per distinct WARNING line of a run's LAMMPS logs, with how many lines hold it",
+    "summary": "the report's opening table: one row per run at its last stage end, each followed by the paper's "
+               "row (↳ paper) for the nearest state the paper reports",
     "damaged": "one row per analysis step left out because an output file failed its check",
     "flags": "one row per flagged stage-end state: the mark its numbers carry in this report and why",
     "upward": "one row per upward run: saturation stress and pile height during and after the movement",
@@ -143,7 +145,8 @@ OWN = {
     ("runs", "vanel_clement_kappa_stderr"): ("", "standard error of that κ"),
     ("runs", "vanel_clement_rms"): ("mg/d²", "rms residual of the Vanel-Clement fit"),
     ("runs", "base_requested"): ("", "base grains asked for"), ("runs", "base_placed"): ("", "base grains placed"),
-    ("runs", "warnings"): ("", "number of WARNING lines in the run's LAMMPS log"),
+    ("runs", "warnings"): ("", "distinct WARNING lines in the run's LAMMPS logs (the warnings table counts "
+                               "how many lines hold each)"),
     ("runs", "zeta_bulk"): ("", "mean ζ of the bulk contacts"),
     ("runs", "zeta_wall"): ("", "mean ζ of the wall contacts"),
     ("runs", "zeta_wall_top"): ("", "mean ζ of the wall-top contacts"),
@@ -237,7 +240,19 @@ OWN = {
     # flags
     ("flags", "state"): ("", "the stage-end state flagged"),
     ("flags", "reason"): ("", "the validity flags of that state, '; '-separated"),
-    ("warnings", "count"): ("", "how many times the run's log has this warning"),
+    ("warnings", "count"): ("", "how many lines of the run's LAMMPS logs (every try) hold this warning"),
+    # the report's opening table (values are text: granwall's number, or the paper's statement)
+    ("summary", "run"): ("", "run folder name; '↳ paper': the paper's values for the state above"),
+    ("summary", "state"): ("", "the run's last state (wall velocity, travel, relaxed); for the paper, the "
+                               "conditions of the state it reports (N = 50,000, R = 10 d, dt = 1e-4 τ)"),
+    ("summary", "z0"): ("d", "pile height (a motion run: its change from the original packing, %)"),
+    ("summary", "sigma_base"): ("mg/d²", "saturation stress σ_base (and σ_base / ρgR, ρg = φ × grain density "
+                                         "× g: compare this across radii)"),
+    ("summary", "wall share"): ("%", "side wall's upward force / weight of the mobile grains"),
+    ("summary", "kappa"): ("", "κ = R / (2 μ_w l) ± standard error of the fit the paper uses for the state: J "
+                               "Janssen (after upward motion), VC Vanel-Clement (original packing)"),
+    ("summary", "zeta wall"): ("", "mean ζ = F_t / (μ_w F_n) of the wall contacts (the paper: the peak of P(ζ))"),
+    ("summary", "zeta bulk"): ("", "mean ζ = F_t / (μ F_n) of the bulk contacts (the paper: the peak of P(ζ))"),
     # report comparison tables
     ("replicates", "group"): ("", "the group's first run, and how many other seeds it has"),
     ("replicates", "seeds"): ("", "the seeds of the group's runs"),

@@ -8,7 +8,7 @@ with upward moves or the original packing). Each function saves PNG and PDF.
 
 from __future__ import annotations
 
-import textwrap
+import re
 from pathlib import Path
 
 import matplotlib
@@ -288,13 +288,30 @@ def _dz_map(ax, table, radius: float) -> None:
 
 
 def panel_title(ax, text: str, fontsize: int = 9) -> None:
-    """A panel's title, wrapped to the panel's width (run names are long and have no spaces)."""
+    """A panel's title, wrapped to the panel's width (wrap_title)."""
     width = ax.get_position().width * ax.figure.get_figwidth()  # inches
-    chars = max(12, int(width * 72 / (0.6 * fontsize)))
-    parts = text.split("$")  # keep each $...$ (mathtext) on one line: its spaces do not break
-    glued = "$".join(p.replace(" ", "\0") if k % 2 else p for k, p in enumerate(parts))
-    wrapped = textwrap.fill(glued, chars, break_on_hyphens=False, break_long_words=False)
-    ax.set_title(wrapped.replace("\0", " "), fontsize=fontsize)
+    ax.set_title(wrap_title(text, max(12, int(width * 72 / (0.6 * fontsize)))), fontsize=fontsize)
+
+
+#: The characters a title breaks at, and the control characters they stand in as inside $...$.
+_GLUE = str.maketrans({" ": "\0", "-": "\1", "_": "\2", ":": "\3"})
+_UNGLUE = {ord(v): k for k, v in _GLUE.items()}
+
+
+def wrap_title(text: str, chars: int) -> str:
+    """``text`` in lines of at most ``chars`` characters where it can be: broken at spaces, and in a
+    name without spaces (a run folder: 'packing-b0ac3fd2a1', 'demo_v+0.1-561b0b5461') after a
+    '-', '_' or ':' between its parts, never inside a word part nor inside a $...$ (mathtext)."""
+    parts = text.split("$")  # keep each $...$ on one line: its breaking characters stand in as controls
+    glued = "$".join(p.translate(_GLUE) if k % 2 else p for k, p in enumerate(parts))
+    lines, line = [], ""
+    for piece in re.split(r"(?<=[ _:-])", glued):
+        if line and len((line + piece).rstrip()) > chars:
+            lines.append(line.rstrip())
+            line = ""
+        line += piece
+    lines.append(line.rstrip())
+    return "\n".join(lines).translate(_UNGLUE)
 
 
 def zeta_figure(panels: list[dict], stem: Path) -> list[Path]:

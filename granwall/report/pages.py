@@ -1,25 +1,30 @@
-"""report.md and report.html of an analysis: provenance, flags, regions, runs, fits, the paper's
-Figs. 1-10 with the paper's values beside granwall's, and what every table column means.
+"""report.md and report.html of an analysis, in reading order: the result (each run's headline
+numbers beside the paper's, report.summary), the caller's sections (a claims table), the flags,
+the paper's Figs. 1-10 with the paper's values beside granwall's and each figure's own conditions
+beside the paper's, the runs, fits, regions and other tables, the provenance, and what every table
+column means.
 
-Both pages are built from one list of blocks (heading, paragraph, key-value list, table, columns,
-image); report.html holds its PNGs inline (base64) and fits a 1,400 px screen (wide tables
-scroll), report.md links the PNGs by file name next to it. A number from a flagged stage-end
-state carries the state's mark (⚠F1, ...), listed with its reasons under "Flags"; a fit whose
-parameter's standard error exceeds its value reads "undetermined". Units: d, τ, mg, mg/d².
+Both pages are built from one list of blocks (report.render: heading, paragraph, key-value list,
+table, columns, image); report.html holds its PNGs inline (base64) and fits a 1,400 px screen
+(tables wider than that are split, render.split_wide), report.md links the PNGs by file name next
+to it. A number from a flagged stage-end state carries the state's mark (⚠F1, ...), listed with its
+reasons under "Flags"; a fit whose parameter's standard error exceeds its value reads
+"undetermined". Units: d, τ, mg, mg/d².
 """
 
 from __future__ import annotations
 
-import base64
-import html
 import math
 from pathlib import Path
 
 import pandas as pd
 
+from granwall.report import captions
 from granwall.report import columns as docs
 from granwall.report import paper
 from granwall.report import provenance
+from granwall.report.render import markdown, page
+from granwall.report.summary import summary_blocks
 from granwall.analysis.observables import ZetaRegions
 
 #: The runs table as shown: its columns, in order (those present).
@@ -71,15 +76,6 @@ OTHER_CAPTIONS = {
                "weight above minus the wall force above (lines), mg.",
     "series": "Pile height, σ_zz near the base and packing fraction against the wall travel during the movement.",
 }
-CSS = ("body{font-family:sans-serif;max-width:1360px;margin:auto;padding:0 16px;line-height:1.35}"
-       ".scroll{overflow-x:auto;max-width:100%;margin:6px 0}table{border-collapse:collapse;font-size:12px}"
-       "td,th{border:1px solid #ccc;padding:2px 6px;vertical-align:top;max-width:38em}th{background:#f3f3f3}"
-       "img{max-width:100%;height:auto}figure{margin:10px 0}figcaption{font-size:12px;color:#333}"
-       ".flags{border:2px solid #c33;background:#fff4f4;padding:4px 12px;margin:8px 0}"
-       ".paper{border-left:4px solid #36c;padding-left:8px}.granwall{border-left:4px solid #393;padding-left:8px}"
-       "details{margin:4px 0 12px}summary{cursor:pointer;font-size:12px}")
-
-
 # ---- formatting ------------------------------------------------------------------------------
 
 def _fmt(v) -> str:
@@ -215,13 +211,14 @@ def flag_blocks(frames: dict, flagged: dict) -> list[tuple]:
         (r.run, r.label, r.flags) for r in validity.itertuples(index=False)
         if r.n_flags > 0 and (r.run, r.label) not in flagged]
     not_done = runs[runs["status"] != "done"] if len(runs) else runs
-    n_warn = 0 if warnings is None else len(warnings)
+    n_warn = 0 if warnings is None or not len(warnings) else int(warnings["count"].sum())
     n_damaged = 0 if damaged is None else len(damaged)
     out = [("h2", "Flags, warnings and damaged files"),
            ("box", f"{len(flagged)} of {n_states} stage-end states flagged (their numbers carry the mark below; each "
                    "reason says which numbers it affects, the others stand; a stage quiescent but for free "
                    "rattlers is not flagged: provenance counts them); "
-                   f"{len(fit_only)} more with only an undetermined fit; {n_warn} LAMMPS warning lines in "
+                   f"{len(fit_only)} more with only an undetermined fit; {n_warn} LAMMPS warning lines "
+                   f"({0 if not n_warn else len(warnings)} distinct) in "
                    f"{0 if not n_warn else warnings['run'].nunique()} runs; {n_damaged} damaged files; "
                    f"{len(not_done)} runs not done.")]
     if flagged:
@@ -232,8 +229,8 @@ def flag_blocks(frames: dict, flagged: dict) -> list[tuple]:
                 ("p", "Their fits read 'undetermined' in the tables; their other numbers stand.")]
         out += _table("validity", pd.DataFrame(fit_only, columns=["run", "label", "flags"]))
     if n_warn:
-        grouped = warnings.groupby(["run", "warning"], sort=False).size().reset_index(name="count")
-        out += [("h3", "LAMMPS warnings")] + _table("warnings", grouped)
+        out += [("h3", "LAMMPS warnings"), ("p", "Each distinct warning of a run once, with how many lines of "
+                                                 "its logs hold it.")] + _table("warnings", warnings)
     if n_damaged:
         out += [("h3", "Damaged files (those analysis steps left out)")] + _table("damaged", damaged)
     if len(not_done):
@@ -243,20 +240,21 @@ def flag_blocks(frames: dict, flagged: dict) -> list[tuple]:
 
 def figure_blocks(frames: dict, figs: list[Path], flagged: dict) -> list[tuple]:
     """The paper's Figs. 1-10 in order: caption, the paper's statement, granwall's note, the
-    comparison tables and the granwall figures; then the figures the paper has no match for."""
+    comparison tables and the granwall figures, each captioned with its runs' own conditions and the
+    paper's beside them; then the figures the paper has no match for."""
     runs = paper._indexed(frames)
     members = paper.figure_runs(runs)
     pngs = sorted(p for p in figs if p.suffix == ".png")
     placed, out = set(), [("h2", "Figures, as the paper's Figs. 1-10")]
     for number, (caption, statement) in paper.PAPER.items():
-        images = _images_for(number, pngs, members)
-        placed |= set(images)
-        out += [("h3", f"Fig. {number}. {caption}"), ("paper", f"Paper: {statement}"),
+        images = _images_for(number, pngs, members, runs)
+        placed |= {png for png, _ in images}
+        out += [("h3", f"Fig. {number}. The paper's: {caption}"), ("paper", f"Paper: {statement}"),
                 ("granwall", FIGURE_NOTES[number] + ("" if images else " No granwall figure of this kind in this "
                                                                        "analysis (no run of that kind)."))]
         for name, build in paper.TABLES.get(number, []):
             out += [("p", f"Table '{name}': {docs.TABLES[name]}.")] + _table(name, build(frames, flagged))
-        out += [("img", png, f"{png.stem}: Fig. {number} style. {caption}") for png in images]
+        out += [("img", png, _caption(png, number, shown, frames, flagged)) for png, shown in images]
     rest = [p for p in pngs if p not in placed]
     if rest:
         out.append(("h3", "Other figures"))
@@ -266,18 +264,35 @@ def figure_blocks(frames: dict, figs: list[Path], flagged: dict) -> list[tuple]:
     return out
 
 
-def _images_for(number: int, pngs: list[Path], members: dict) -> list[Path]:
-    """The PNGs that go with paper figure ``number``, in the order of its runs."""
+#: Figures across runs -> which runs they draw (the paper's figure_runs key, or a selection of v_s).
+ACROSS = {"fig04_final_profiles": lambda v: v is None or v > 0, "fig06_kappa": lambda v: v is not None and v > 0,
+          "fig07_downward": lambda v: v is not None and v < 0}
+
+
+def _images_for(number: int, pngs: list[Path], members: dict, runs: pd.DataFrame) -> list[tuple[Path, list[str]]]:
+    """(PNG, the runs it draws) of every figure that goes with paper figure ``number``, in the order
+    of its runs."""
     out = []
     for prefix, numbers in PREFIXES.items():
         if number not in numbers:
             continue
         if not prefix.endswith("_"):
-            out += [p for p in pngs if p.stem == prefix]
+            out += [(p, paper.ordered(runs, ACROSS[prefix])) for p in pngs if p.stem == prefix]
             continue
         for run in members.get(number, []):
-            out += [p for p in pngs if p.stem == f"{prefix}{paper.file_tag(run)}"]
+            out += [(p, [run]) for p in pngs if p.stem == f"{prefix}{paper.file_tag(run)}"]
     return out
+
+
+def _caption(png: Path, number: int, shown: list[str], frames: dict, flagged: dict) -> str:
+    """The caption of a granwall figure: its runs' own conditions, the paper's beside them, and the
+    flagged states among its runs' last states (their points carry no mark in every figure)."""
+    runs, prov = paper._indexed(frames), paper._prov(frames)
+    own = [(runs.loc[r].to_dict(), prov.get(r, {})) for r in shown if r in runs.index]
+    text = captions.figure_caption(png.stem, number, own)
+    marks = [f"{r} ⚠{flagged[(r, runs.loc[r, 'stage'])][0]}" for r in shown
+             if r in runs.index and (r, runs.loc[r, "stage"]) in flagged]
+    return text + (f" Flagged (section Flags): {', '.join(marks)}." if marks and len(shown) > 1 else "")
 
 
 def table_file_blocks(frames: dict) -> list[tuple]:
@@ -290,19 +305,18 @@ def table_file_blocks(frames: dict) -> list[tuple]:
     return out
 
 
-def blocks(frames: dict[str, pd.DataFrame], figs: list[Path]) -> list[tuple]:
-    """The report's content as (kind, payload) blocks."""
+def blocks(frames: dict[str, pd.DataFrame], figs: list[Path], sections: list[tuple] = ()) -> list[tuple]:
+    """The report's content as (kind, payload) blocks (report.render): the result first (each run
+    beside the paper, then ``sections``, then the flags), the figures, the tables, the provenance
+    last."""
     runs = frames["runs"]
     flagged = paper.marks(frames.get("validity"))
     done = int((runs["status"] == "done").sum()) if len(runs) else 0
     out = [("h1", "granwall analysis: granular packings with moving side walls"),
-           ("p", f"Reproduces {provenance.REFERENCE}. {len(runs)} runs, {done} done and analysed (runs not done are "
-                 "listed only). Units: lengths d, times τ, forces mg, stresses mg/d², energies mgd (d = m = g = 1). "
-                 "Where the paper's R = 10 d differs from granwall's, stresses compare as σ / (ρgR) and lengths "
-                 "as l / R.")]
-    out += provenance_blocks(frames) + flag_blocks(frames, flagged)
-    out += [("h2", "Regions"), ("p", regions_text()), ("p", "Contacts in each region at each stage end:")]
-    out += _table("regions", regions_table(frames.get("zeta_summary"), frames["heights"]))
+           ("p", f"Reproduces {provenance.REFERENCE}. {len(runs)} runs, {done} done and analysed. Units: lengths d, "
+                 "times τ, forces mg, stresses mg/d², energies mgd (d = m = g = 1).")]
+    out += summary_blocks(frames, flagged) + list(sections) + flag_blocks(frames, flagged)
+    out += figure_blocks(frames, figs, flagged)
     out += [("h2", "Runs"), ("p", "Each run at its last stage end. Fits read 'value ± standard error'; paper_fit "
                                   "names the fit the paper uses for that state.")]
     out += _table("runs", runs_table(runs, flagged) if len(runs) else runs)
@@ -320,7 +334,9 @@ def blocks(frames: dict[str, pd.DataFrame], figs: list[Path]) -> list[tuple]:
                   "whose parameter's standard error exceeds its value is 'undetermined' (its rms is still given). "
                   "Every series fit: fits.csv.")]
     out += _table("fit_summary", fit_summary(frames.get("fits"), frames.get("provenance"), flagged))
-    out += figure_blocks(frames, figs, flagged) + _other_tables(frames, flagged) + table_file_blocks(frames)
+    out += [("h2", "Regions"), ("p", regions_text()), ("p", "Contacts in each region at each stage end:")]
+    out += _table("regions", regions_table(frames.get("zeta_summary"), frames["heights"]))
+    out += _other_tables(frames, flagged) + provenance_blocks(frames) + table_file_blocks(frames)
     return out
 
 
@@ -339,79 +355,11 @@ def _other_tables(frames: dict, flagged: dict) -> list[tuple]:
     return out
 
 
-# ---- rendering -----------------------------------------------------------------------------------
-
-def _cell_md(v) -> str:
-    return (v if isinstance(v, str) else _fmt(v)).replace("|", "\\|").replace("\n", " ")
-
-
-def _md_table(df: pd.DataFrame) -> list[str]:
-    lines = ["| " + " | ".join(_cell_md(str(c)) for c in df.columns) + " |", "|" + "---|" * len(df.columns)]
-    lines += ["| " + " | ".join(_cell_md(v) for v in row) + " |" for row in df.itertuples(index=False)]
-    return lines + [""]
-
-
-def _columns_frame(name: str, columns) -> pd.DataFrame:
-    return pd.DataFrame(docs.rows(name, columns), columns=["column", "unit", "meaning"])
-
-
-def markdown(content: list[tuple]) -> str:
-    lines = []
-    for kind, *payload in content:
-        if kind in ("h1", "h2", "h3"):
-            lines += ["#" * int(kind[1]) + " " + payload[0], ""]
-        elif kind in ("p", "granwall"):
-            lines += [payload[0], ""]
-        elif kind == "paper":
-            lines += [f"> {payload[0]}", ""]
-        elif kind == "box":
-            lines += [f"> **⚠ {payload[0]}**", ""]
-        elif kind == "kv":
-            lines += _md_table(pd.DataFrame(payload[0], columns=["what", "value"]))
-        elif kind == "table":
-            lines += _md_table(payload[0])
-        elif kind == "columns":
-            lines += [f"*Columns of {payload[0]}:*", ""] + _md_table(_columns_frame(*payload))
-        elif kind == "img":
-            lines += [f"![{payload[0].stem}]({payload[0].name})", "", f"*{payload[1]}*", ""]
-    return "\n".join(lines)
-
-
-def _html_table(df: pd.DataFrame) -> str:
-    text = df.to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.4g}", border=0, escape=True)
-    return f"<div class='scroll'>{text}</div>"
-
-
-def page(content: list[tuple]) -> str:
-    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'>"
-             "<meta name='viewport' content='width=device-width, initial-scale=1'>"
-             f"<title>granwall analysis</title><style>{CSS}</style></head><body>"]
-    for kind, *payload in content:
-        if kind in ("h1", "h2", "h3"):
-            parts.append(f"<{kind}>{html.escape(payload[0])}</{kind}>")
-        elif kind == "p":
-            parts.append(f"<p>{html.escape(payload[0])}</p>")
-        elif kind in ("paper", "granwall"):
-            parts.append(f"<p class='{kind}'>{html.escape(payload[0])}</p>")
-        elif kind == "box":
-            parts.append(f"<div class='flags'><p><b>⚠ {html.escape(payload[0])}</b></p></div>")
-        elif kind == "kv":
-            parts.append(_html_table(pd.DataFrame(payload[0], columns=["what", "value"])))
-        elif kind == "table":
-            parts.append(_html_table(payload[0]))
-        elif kind == "columns":
-            parts.append(f"<details><summary>Columns of {html.escape(payload[0])} (unit, meaning)</summary>"
-                         f"{_html_table(_columns_frame(*payload))}</details>")
-        elif kind == "img":
-            data = base64.b64encode(payload[0].read_bytes()).decode()
-            parts.append(f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(payload[0].stem)}'>"
-                         f"<figcaption>{html.escape(payload[1])}</figcaption></figure>")
-    return "\n".join(parts + ["</body></html>"])
-
-
-def write_pages(frames: dict[str, pd.DataFrame], figs: list[Path], folder: Path) -> list[Path]:
-    """Write report.md and report.html into ``folder`` (figures already there); return their paths."""
-    content = blocks(frames, figs)
+def write_pages(frames: dict[str, pd.DataFrame], figs: list[Path], folder: Path,
+                sections: list[tuple] = ()) -> list[Path]:
+    """Write report.md and report.html into ``folder`` (figures already there); return their paths.
+    ``sections``: blocks placed right after the result table (report.build.analyze)."""
+    content = blocks(frames, figs, sections)
     md, htm = folder / "report.md", folder / "report.html"
     md.write_text(markdown(content))
     htm.write_text(page(content))
