@@ -27,7 +27,7 @@ from granwall.report import logs as report_logs, pages, render
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import load_run, read_profile
 from granwall.report.build import analyze
-from granwall.execute import engine
+from granwall.execute import engine, status
 from scenes import run_small
 
 MOVE = {"wall_velocity": 0.1, "time": 3.0}
@@ -439,6 +439,10 @@ def test_warning_counts_count_every_log_line(campaign, tmp_path):
         log.write(f"{text}\n" * 3)
     counts = report_logs.warning_counts({name: run}, table[table["run"] == name][["run", "warning"]])
     assert counts["count"].iloc[0] == table.iloc[0]["count"] + 3
+    # granwall status counts the same lines
+    total = int(table[table["run"] == name]["count"].sum()) + 3
+    note = status.warning_note(run.manifest.warnings, status.warning_lines(run.folder))
+    assert note.startswith(f"{total} LAMMPS warning line(s) ({len(run.manifest.warnings)} distinct): ")
     md = (folder / "report.md").read_text()
     assert f"{int(table['count'].sum())} LAMMPS warning lines ({len(table)} distinct)" in md
 

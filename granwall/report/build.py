@@ -194,9 +194,11 @@ def _figures(c, name: str | None, folder: Path) -> list[Path]:
     if name in c.dz:
         snaps, panels, z0 = c.dz[name]
         band = max(2.0, min(10.0, z0 / 4.0))
-        titled = [(label.replace(":", ": "), snap) for label, snap in snaps]  # 'packing-…: settle' wraps there
+        titled = [(_state_title(c, name, label), snap) for label, snap in snaps]
         out += figures.snapshot(titled, snaps[0][1], c.setups[name].radius, folder / f"fig01_snapshot_{tag}", band)
         if panels:
+            ends_at = [p["label"].split(" $\\to$ ")[-1] for p in panels]  # 'a $\\to$ b': the state b
+            panels = [p | {"label": p["label"] + flag_mark(c, name, b)} for p, b in zip(panels, ends_at)]
             out += figures.dz_figure(panels, c.setups[name].radius, folder / f"fig08_dz_{tag}", title)
     panels = [{"label": f"{name}: {lb}{flag_mark(c, name, lb)}", "hists": h}
               for lb, h in c.zeta.get(name, {}).items()]
@@ -207,6 +209,13 @@ def _figures(c, name: str | None, folder: Path) -> list[Path]:
     if panels:
         out += figures.zeta_figure(panels, folder / f"fig10_zeta_{tag}")
     return out
+
+
+def _state_title(c, name: str, label: str) -> str:
+    """A snapshot's title: 'settle' or 'packing-…: settle' (the packing a motion starts from, with a
+    space to wrap at), with the state's flag mark."""
+    run, _, state = label.rpartition(":")
+    return f"{run}: {state}{flag_mark(c, run, state)}" if run else f"{label}{flag_mark(c, name, label)}"
 
 
 def flag_mark(c, run: str, label: str) -> str:
@@ -348,7 +357,8 @@ def _summary_figures(c, folder: Path) -> list[Path]:
     if moved:
         out += figures.kappa_plot(moved, folder / "fig06_kappa")
     flagged = run_marks(c)
-    label = lambda r: f"{r['run']} ({figures.velocity_text(r['wall_velocity'])}){flagged.get(r['run'], '')}"  # noqa: E731
+    label = lambda r: (f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"  # noqa: E731
+                       f"{flagged.get(r['run'], '')}")
     up = [r | {"label": label(r)} for r in c.series if not downward(r)]
     if up:
         out += figures.series_figure(up, folder / "series_heights")

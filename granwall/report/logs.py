@@ -1,14 +1,15 @@
 """What the report reads from a run's LAMMPS logs itself: how many lines hold each WARNING.
 
 The manifest lists each distinct WARNING line once (execute.monitor); a warning LAMMPS prints on
-every run command appears many times in the log, and the report counts them.
+every run command appears many times in the log, and the report counts them (as ``granwall
+status`` does: execute.status.warning_lines).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pandas as pd
+
+from granwall.execute.status import warning_lines
 
 
 def warning_counts(runs: dict, warnings: pd.DataFrame) -> pd.DataFrame:
@@ -17,20 +18,11 @@ def warning_counts(runs: dict, warnings: pd.DataFrame) -> pd.DataFrame:
     1, since the manifest saw it even where a log is gone."""
     if not len(warnings):
         return pd.DataFrame(columns=["run", "warning", "count"])
-    lines = {name: warning_lines(runs.get(name)) for name in warnings["run"].unique()}
+    lines = {name: _lines(runs.get(name)) for name in warnings["run"].unique()}
     counts = [max(1, lines[run].count(text)) for run, text in zip(warnings["run"], warnings["warning"])]
     return warnings.assign(count=pd.Series(counts, index=warnings.index, dtype="int64"))
 
 
-def warning_lines(run) -> list[str]:
-    """Every WARNING line of a run's logs (trailing blanks cut, as the manifest holds them); [] for
-    a run without a folder."""
-    logs = run.folder.logs() if run is not None and run.folder is not None else []
-    return [line.rstrip() for log in logs for line in _read(log).splitlines() if line.startswith("WARNING")]
-
-
-def _read(path: Path) -> str:
-    try:
-        return path.read_text(errors="replace")
-    except OSError:
-        return ""
+def _lines(run) -> list[str]:
+    """Every WARNING line of a run's logs; [] for a run without a folder (a damaged one)."""
+    return warning_lines(run.folder) if run is not None and run.folder is not None else []

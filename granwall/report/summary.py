@@ -29,7 +29,8 @@ PAPER_KAPPA = {0.1: 0.44, 5e-4: 0.63}
 PAPER_SYSTEM = "N = 50,000, R = 10 d, dt = 1e-4 τ"
 PAPER = "↳ paper"
 PAPER_PACKING = {"state": "original packing", "z0": "–", "sigma_base": "> 3× its minimum (Fig. 2)",
-                 "wall share": "–", "kappa": "≳ 1 (VC) [8]", "zeta wall": "peak ≈ 0.9", "zeta bulk": "peak ≈ 0.2"}
+                 "wall share": "–", "kappa": "≳ 1 (VC) [8]", "zeta wall": "peak ≈ 0.9",
+                 "zeta bulk": "peak ≈ 0.2"}
 PAPER_DOWN = {"state": "-1e-1 … -1e-5 d/τ, 1e3 τ, relaxed", "z0": "slightly lower", "sigma_base": "rises, stays",
               "wall share": "–", "kappa": "no fit", "zeta wall": "–", "zeta bulk": "–"}
 PAPER_FAST = {"state": "≥ 1e-3 d/τ, 1e3 τ, relaxed", "z0": "+3.7 %", "sigma_base": "grows with v_s (Fig. 4)",
