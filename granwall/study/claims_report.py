@@ -68,7 +68,8 @@ def section_html(table: pd.DataFrame) -> str:
 
 def insert(page: str, section: str, heading: str) -> str:
     """``page`` with ``section`` between BEGIN and END: where it was, else at the HOOK, else before
-    the first section (``heading`` starts one: '\\n## ' or '<h2>') after 'Summary', else before the first."""
+    the first section (``heading`` starts one: '\\n## ' or '<h2>') after the report's opening result
+    ('Result', report.summary; or 'Summary'), else before the first."""
     block = f"{BEGIN}\n{section.rstrip()}\n{END}\n"
     old = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END) + "\n?", re.S)
     if old.search(page):
@@ -77,7 +78,7 @@ def insert(page: str, section: str, heading: str) -> str:
         return page.replace(HOOK, block.rstrip("\n"), 1)
     starts = [m.start() for m in re.finditer(re.escape(heading), page)]
     summary = next((i for i, s in enumerate(starts) if page[s:].lstrip("\n").startswith(
-        ("## Summary", "<h2>Summary"))), None)
+        ("## Summary", "<h2>Summary", "## Result", "<h2>Result"))), None)
     after = starts[summary + 1:] if summary is not None else starts
     at = after[0] + (1 if heading.startswith("\n") else 0) if after else len(page)
     return page[:at] + block + ("\n" if heading.startswith("\n") else "") + page[at:]
