@@ -13,6 +13,7 @@ from rich.markup import escape
 from granwall import __version__
 from granwall.model.campaign import CampaignError, load
 from granwall.execute.runner import RunError
+from granwall.execute.schedulers import SCHEDULERS
 from granwall.runfolder import RunFolderError
 
 console = Console(stderr=True)
@@ -342,7 +343,7 @@ def _profile(path: str | None) -> dict:
 @main.command()
 @click.argument("campaign", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="output folder [runs/<name>]")
-@click.option("--scheduler", type=click.Choice(["slurm", "pbs", "lsf", "local"]), required=True)
+@click.option("--scheduler", type=click.Choice(SCHEDULERS), required=True)
 @click.option("--dry-run", is_flag=True, help="print the job scripts, submit nothing")
 @click.option("--profile", type=click.Path(dir_okay=False, exists=True),
               help="YAML file of resources (the keys below, and 'setup': a list of shell lines such as "
@@ -355,7 +356,7 @@ def _profile(path: str | None) -> dict:
 @click.option("--account", default=None, help="account to charge")
 @click.option("--memory", default=None, help="memory per node, e.g. 4G [granwall's estimate for the run x 1.5]")
 @click.option("--launcher", default=None, help="MPI launcher inside the job for more than one rank [srun under "
-              "slurm, mpiexec under pbs and lsf, the wheel's mpirun for local]")
+              "slurm, flux run under flux, mpiexec under pbs and lsf, the wheel's mpirun for local]")
 @click.option("--lmp", "lmp_exe", default=None, help="a cluster's own LAMMPS executable [the wheel's lmp]")
 def submit(campaign, output, scheduler, dry_run, profile, **given):
     """Submit CAMPAIGN to a batch queue: the packing job first, motion jobs after it."""

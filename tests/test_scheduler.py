@@ -74,6 +74,20 @@ def test_lsf_directives(tmp_path):
     ]
 
 
+def test_flux_directives(tmp_path):
+    """RFC 36 directives in one block; walltime in minutes (rounded up); no memory request (a comment)."""
+    text = render_script(_job(tmp_path, resources=FULL), "flux", [])
+    wd = (tmp_path / "run").absolute()
+    assert _directives(text, "# flux:") == [
+        "--job-name=relax", f"--output={wd}/relax.{{{{id}}}}.out", f"--error={wd}/relax.{{{{id}}}}.err",
+        "-N 2", "-n 8", "-c 2", "-t 1564m", "-q compute", "--setattr=system.bank=proj42",
+    ]
+    lines = text.splitlines()
+    block = [i for i, line in enumerate(lines) if line.startswith("# flux:")]
+    assert block == list(range(1, 10))  # right after the shebang, nothing between them
+    assert lines[10] == "# memory 4G: not requested (Flux core does not schedule memory)"
+
+
 def test_minimal_resources_leave_optional_directives_out(tmp_path):
     text = render_script(_job(tmp_path), "slurm", [])
     assert not any(k in text for k in ("--partition", "--account", "--mem", "--dependency"))
@@ -87,14 +101,16 @@ def test_minimal_resources_leave_optional_directives_out(tmp_path):
         ("slurm", "#SBATCH --dependency=afterok:11:12"),
         ("pbs", "#PBS -W depend=afterok:11:12"),
         ("lsf", '#BSUB -w "done(11) && done(12)"'),
+        ("flux", "# flux: --dependency=afterok:11\n# flux: --dependency=afterok:12"),
         ("local", "# granwall local job relax; runs after: 11 12"),
     ],
 )
 def test_dependency_lines(tmp_path, scheduler, line):
     job = _job(tmp_path, after=("a", "b"))
     text = render_script(job, scheduler, ["11", "12"])
-    assert line in text.splitlines()
-    assert sum("11" in x and "12" in x for x in text.splitlines()) == 1
+    assert line in text
+    dep_lines = [x for x in text.splitlines() if "11" in x or "12" in x]
+    assert len(dep_lines) == line.count("\n") + 1  # one line holds both ids (Flux: one line each)
     with pytest.raises(ValueError):
         render_script(job, scheduler, ["11"])  # one id for two dependencies
     with pytest.raises(ValueError):
@@ -293,6 +309,28 @@ def test_fake_qsub_and_bsub(tmp_path):
     assert (tmp_path / "calls.stdin").read_text() == res.script_text
 
 
+def test_fake_flux_batch_ascii_ids_and_dependencies(tmp_path):
+    """flux batch gets the script (run in its workdir) with FLUX_F58_FORCE_ASCII set; an id printed
+    with the F58 'ƒ' is recorded with 'f' and reaches the next job's dependency directive."""
+    env = _fake_bin(tmp_path, "flux", 'echo "$PWD|$*|$FLUX_F58_FORCE_ASCII" >> "$FAKE_LOG"\n'
+                                      'n=$(wc -l < "$FAKE_LOG"); [ "$n" = 1 ] && echo "\u0192Abc1" || echo fXyz2\n')
+    jobs = [_job(tmp_path, name="a", workdir=tmp_path / "a"),
+            _job(tmp_path, name="b", workdir=tmp_path / "b", after=("a",))]
+    res = submit(jobs, "flux", env=env)
+    assert [r.job_id for r in res] == ["fAbc1", "fXyz2"]
+    assert "# flux: --dependency=afterok:fAbc1" in res[1].script_text.splitlines()
+    calls = (tmp_path / "calls").read_text().splitlines()
+    assert calls[1] == f"{(tmp_path / 'b').absolute()}|batch {res[1].script_path}|1"
+
+
+@pytest.mark.parametrize("word, state", [("PENDING", "pending"), ("RUNNING", "running"),
+                                         ("COMPLETED", "done"), ("FAILED", "failed"),
+                                         ("CANCELED", "failed"), ("TIMEOUT", "failed"), ("", "unknown")])
+def test_flux_state_with_a_fake(tmp_path, word, state):
+    env = _fake_bin(tmp_path, "flux", f'[ "$*" = "jobs -n -o {{status}} fAbc1" ] && echo "{word}"\n')
+    assert job_state("fAbc1", "flux", env) == state
+
+
 def test_missing_scheduler_binary(tmp_path):
     with pytest.raises(RuntimeError, match="qsub"):
         submit([_job(tmp_path)], "pbs", env={"PATH": str(tmp_path)})
@@ -306,6 +344,30 @@ def test_state_parsing_with_fakes(tmp_path):
     assert job_state("3.s", "pbs", env) == "done"
     env = _fake_bin(tmp_path, "bjobs", "echo RUN\n")
     assert job_state("9", "lsf", env) == "running"
+
+
+def test_the_registry_is_what_the_cli_runner_and_launchers_read(monkeypatch):
+    """--scheduler's choices are the registry's names; a run records the batch job it runs in from
+    the scheduler's job-id variable (a Flux id in ASCII); srun and flux run get their own rank flags."""
+    from granwall import cli
+    from granwall.execute import runner, schedulers
+
+    option = next(p for p in cli.submit.params if p.name == "scheduler")
+    assert tuple(option.type.choices) == schedulers.SCHEDULERS == ("slurm", "pbs", "lsf", "flux", "local")
+    for name in schedulers.SCHEDULERS:
+        monkeypatch.delenv(schedulers.get(name).job_id_env or "GW_NONE", raising=False)
+    assert schedulers.running_job() is None
+    monkeypatch.setenv("FLUX_JOB_ID", "\u0192Abc1")
+    assert schedulers.running_job() == {"scheduler": "flux", "job_id": "fAbc1"}
+    monkeypatch.setenv("PBS_JOBID", "7.pbs01")
+    assert schedulers.running_job() == {"scheduler": "pbs", "job_id": "7.pbs01"}  # registry order
+    argv = runner.command("motion.in", 2, 1, launcher="/usr/bin/flux")
+    assert argv[:4] == ["/usr/bin/flux", "run", "-n", "2"] and "-in" in argv
+    assert runner.command("motion.in", 2, 1, launcher="srun")[:4] == ["srun", "--mpi=pmi2", "-n", "2"]
+    assert runner.command("motion.in", 2, 1, launcher="srun", lmp="/opt/lmp")[:3] == ["srun", "-n", "2"]
+    assert runner.command("motion.in", 2, 1, launcher="mpiexec")[:3] == ["mpiexec", "-np", "2"]
+    with pytest.raises(ValueError, match="choose one of slurm, pbs, lsf, flux, local"):
+        schedulers.get("condor")
 
 
 # --------------------------------------------------------------------------

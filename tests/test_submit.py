@@ -144,13 +144,13 @@ def test_bad_setup_line_is_refused_before_anything_is_written(campaign_file, tmp
 
 
 def test_the_launcher_follows_the_scheduler_and_each_job_asks_for_memory(campaign_file, tmp_path):
-    """srun under Slurm, mpiexec under PBS and LSF, for more than one rank; --launcher wins; one
+    """srun under Slurm, flux under Flux, mpiexec under PBS and LSF, for more than one rank; --launcher wins; one
     rank needs none; --mem is granwall's estimate (plan.memory_request) unless --memory names it."""
     from granwall.model import campaign, plan
 
     scene = campaign.load(campaign_file).runs[0].scene
     for scheduler, launcher, memory in (("slurm", "srun", "#SBATCH --mem="), ("pbs", "mpiexec", ":mem="),
-                                        ("lsf", "mpiexec", "#BSUB -M")):
+                                        ("lsf", "mpiexec", "#BSUB -M"), ("flux", "flux", "# memory ")):
         text = granwall("submit", campaign_file, "-o", tmp_path / scheduler, "--scheduler", scheduler,
                         "--dry-run", "--tasks", "2").stdout
         assert text.count(f"--launcher {launcher}") == 3 and memory in text, (scheduler, text)

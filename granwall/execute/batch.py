@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from granwall.execute import scheduler as sched
+from granwall.execute import schedulers
 from granwall.model import plan
 from granwall.model.campaign import Campaign
 from granwall.model.schema import split_protocol
@@ -36,10 +37,10 @@ def exec_command(folder: Path, tasks: int, cpus: int, launcher: str | None, lmp:
     return argv
 
 
-#: The MPI launcher a job uses for more than one rank when none is given: the scheduler's own
-#: (srun places the ranks Slurm allocated), else the cluster's mpiexec (from its MPI module);
-#: 'local' keeps the wheel's mpirun (None).
-DEFAULT_LAUNCHERS = {"slurm": "srun", "pbs": "mpiexec", "lsf": "mpiexec", "local": None}
+#: The MPI launcher a job uses for more than one rank when none is given, each scheduler's
+#: ``launcher``: its own (srun places the ranks Slurm allocated, flux run those of the Flux
+#: job), else the cluster's mpiexec (from its MPI module); 'local' keeps the wheel's mpirun (None).
+DEFAULT_LAUNCHERS = {name: s.launcher for name, s in schedulers.REGISTRY.items()}
 
 
 def default_launcher(scheduler: str, tasks: int, given: str | None) -> str | None:
@@ -124,7 +125,7 @@ def submit_campaign(campaign: Campaign, outdir: Path, scheduler: str, dry_run: b
                                                   "script": s.script_path.name, "after": list(job.after)})
             if console:
                 console.print(f"submitted {s.name}: job {s.job_id}", highlight=False)
-    if scheduler == "local":
+    if schedulers.get(scheduler).runs_at_once:
         _check_local(jobs, submitted)
     return submitted
 

@@ -22,7 +22,7 @@ from datetime import datetime, timezone
 from typing import Callable
 
 from granwall import __version__
-from granwall.execute import engine
+from granwall.execute import engine, schedulers
 from granwall.execute.checkpoints import CheckpointWatcher
 from granwall.execute.monitor import LogFollower, LogState, run_flags
 from granwall.runfolder import Manifest, RunFolder, RunFolderError
@@ -118,9 +118,8 @@ def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str
     if mpi <= 1:
         return exe
     launch = launcher or engine.mpirun_executable()
-    if launch.endswith("srun"):  # the wheel's MPICH finds its ranks through PMI-2, whatever Slurm's MpiDefault
-        return [launch, *(["--mpi=pmi2"] if lmp is None else []), "-n", str(mpi), *exe]
-    return [launch, "-np", str(mpi), *exe]
+    args = schedulers.launch_args(launch, mpi, wheel_mpich=lmp is None)  # srun, flux run
+    return [launch, *(["-np", str(mpi)] if args is None else args), *exe]
 
 
 def _engine_env(engine_name: str) -> dict[str, str]:
@@ -146,17 +145,8 @@ def _liggghts_command(deck: str, mpi: int, launcher: str | None, exe: str | None
     if mpi <= 1:
         return argv
     launch = launcher or liggghts_engine.mpirun_executable()
-    if launch.endswith("srun"):
-        return [launch, "-n", str(mpi), *argv]
-    return [launch, "--allow-run-as-root", "--oversubscribe", "-np", str(mpi), *argv]
-
-
-def _batch_job() -> dict | None:
-    """The batch job this run executes in, from the scheduler's environment."""
-    for scheduler, var in (("slurm", "SLURM_JOB_ID"), ("pbs", "PBS_JOBID"), ("lsf", "LSB_JOBID")):
-        if os.environ.get(var):
-            return {"scheduler": scheduler, "job_id": os.environ[var]}
-    return None
+    args = schedulers.launch_args(launch, mpi, wheel_mpich=False)  # srun, flux run
+    return [launch, *(["--allow-run-as-root", "--oversubscribe", "-np", str(mpi)] if args is None else args), *argv]
 
 
 def _die_with_parent() -> None:
@@ -180,7 +170,7 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
         raise RunInterrupted(m.name, "setup", "granwall was asked to stop before it started")
     m = folder.update(status="running", started=now(), command=argv, mpi_ranks=mpi, omp_threads=omp,
                       versions=versions(lmp, engine_name), pid=None, pid_start=None, error=None, stopped=None,
-                      batch_job=_batch_job(), finished=None)
+                      batch_job=schedulers.running_job(), finished=None)
     folder.keep_log("interrupted")  # an interrupted earlier try: keep its log
     follower = LogFollower(folder.log)
     watcher = CheckpointWatcher(folder, m.identity.key, time.time_ns())
