@@ -15,6 +15,7 @@ from granwall.model.campaign import CampaignError, load
 from granwall.execute.runner import RunError
 from granwall.execute.schedulers import SCHEDULERS
 from granwall.runfolder import RunFolderError
+from granwall.runfolder import files
 
 console = Console(stderr=True)
 
@@ -41,10 +42,10 @@ def check_outdir(path: Path, create: bool = True) -> Path:
     """``path`` as a folder granwall can write in (made if ``create``); else one line and exit 2."""
     path = Path(path)
     real = path.resolve()  # through any symlink
-    run = next((p for p in [real, *real.parents] if (p / "manifest.json").is_file()), None)
+    run = next((p for p in [real, *real.parents] if (p / files.MANIFEST).is_file()), None)
     if run is not None:
         _fail(f"{path}: cannot be the output folder: {'it is' if run == real else 'it lies inside'} the run "
-              f"folder {run} (it holds manifest.json); choose another -o")
+              f"folder {run} (it holds {files.MANIFEST}); choose another -o")
     try:
         existing = next((p for p in [path, *path.parents] if p.exists()), Path.cwd())
         if not existing.is_dir():
@@ -281,7 +282,7 @@ def analyze(outdir, output, jobs, pdf):
     from granwall.report.build import analyze as run_analysis
 
     outdir = _existing_folder(outdir)
-    check_outdir(Path(output) if output else outdir / "analysis", create=False)
+    check_outdir(Path(output) if output else outdir / files.ANALYSIS, create=False)
     try:
         folder = run_analysis(Path(outdir), Path(output) if output else None, jobs=jobs, pdf=pdf)
     except RunFolderError as exc:

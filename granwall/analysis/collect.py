@@ -21,6 +21,7 @@ from granwall.analysis import observables as obs
 from granwall.analysis import observe
 from granwall.analysis.readers import Run, read_atoms, read_pairs, read_profile, read_snapshot, thermo_at
 from granwall.runfolder import DamagedFile
+from granwall.runfolder.files import ATOMS, PAIRS, PROFILE, SERIES
 
 #: Every table, in the order written: the per-state observables' (analysis.observe) after the profiles'.
 TABLES = ["runs", "profiles", "force_balance", "heights", "fits", *observe.tables(),
@@ -70,7 +71,7 @@ def paper_model(run: Run) -> str | None:
 
 def profile_blocks(run: Run):
     """(source, label, block, step, travel, table) of every series block, then every stage end."""
-    series = run.file("move_wall", "series.dat")
+    series = run.file("move_wall", SERIES)
     if series.exists():
         blocks = read_profile(series, run.profile_slabs)
         start = move_start(run) or blocks[0].step  # the wall starts with the stage, not the first block
@@ -78,7 +79,7 @@ def profile_blocks(run: Run):
             yield ("series", "move_wall", k, block.step, run.wall_displacement((block.step - start) * run.timestep),
                    block.table)
     for label in run.labels():
-        path = run.file(label, "profile.dat")
+        path = run.file(label, PROFILE)
         if path.exists():
             block = read_profile(path, run.profile_slabs)[-1]
             yield "stage", label, -1, block.step, stage_travel(run, label), block.table
@@ -119,7 +120,7 @@ def analyze_contacts(run: Run, setup: obs.Setup, c: Collector) -> None:
     for o in observables:
         o.prepare(run.name, setup, c)
     for label, (prof, z0, _) in c.ends.get(run.name, {}).items():
-        atoms_path, pairs_path = run.file(label, "atoms.dump"), run.file(label, "pairs.dump")
+        atoms_path, pairs_path = run.file(label, ATOMS), run.file(label, PAIRS)
         if not atoms_path.exists() or not math.isfinite(z0):
             continue
         atoms = read_atoms(atoms_path)
@@ -163,8 +164,8 @@ def snapshot_chain(run: Run, runs: dict[str, Run]) -> list[tuple[str, Path]]:
     chain = []
     parent = runs.get(run.packing or "")
     if run.is_motion and parent is not None:
-        chain += [(f"{parent.name}:{lb}", parent.file(lb, "atoms.dump")) for lb in parent.labels()[-1:]]
-    chain += [(lb, run.file(lb, "atoms.dump")) for lb in run.labels()]
+        chain += [(f"{parent.name}:{lb}", parent.file(lb, ATOMS)) for lb in parent.labels()[-1:]]
+    chain += [(lb, run.file(lb, ATOMS)) for lb in run.labels()]
     return [(lb, p) for lb, p in chain if p.exists()]
 
 

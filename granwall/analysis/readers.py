@@ -23,8 +23,7 @@ from granwall.deck import liggghts
 from granwall.model.schema import MoveWall, ProfilesObs, Scene
 from granwall.runfolder import DamagedFile, Manifest, Outdir, RunFolder
 from granwall.runfolder.manifest import StageResult
-from granwall.runfolder.files import LOG
-from granwall.runfolder.outdir import ANALYSIS  # noqa: F401 - the analysis folder, re-exported
+from granwall.runfolder.files import ANALYSIS, ATOMS, LOG, PROFILE, stage_file  # noqa: F401 - ANALYSIS re-exported
 
 
 
@@ -136,11 +135,11 @@ class Run:
         return self.manifest.stage(label) if self.manifest is not None else None
 
     def file(self, label: str, kind: str) -> Path:
-        """``<label>.<kind>`` in the run folder (kind: profile.dat, pairs.dump, atoms.dump, series.dat),
+        """``<label>.<kind>`` in the run folder (kind: runfolder.files.PROFILE, PAIRS, ATOMS, SERIES),
         checked against what the manifest says the run wrote: DamagedFile when it is shorter, longer,
         changed, or missing although written. A file the run never wrote is returned as a path that
         does not exist."""
-        name = f"{label}.{kind}"
+        name = stage_file(label, kind)
         if name not in self._checked:
             recorded = name in self.manifest.outputs
             if self.folder is not None and (recorded or (self.path / name).exists()):
@@ -153,7 +152,7 @@ class Run:
         out = []
         for s in self.stages:
             label = s.label
-            if label and (self.file(label, "profile.dat").exists() or self.file(label, "atoms.dump").exists()):
+            if label and (self.file(label, PROFILE).exists() or self.file(label, ATOMS).exists()):
                 out.append(label)
         return out
 

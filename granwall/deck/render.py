@@ -17,7 +17,7 @@ import jinja2
 from granwall import __version__
 from granwall.deck.base import base_geometry
 from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
-from granwall.runfolder.files import FINAL_RESTART, MOTION_DECK, PACKING_DECK, RESUME_DECK  # noqa: F401
+from granwall.runfolder.files import FINAL_RESTART, MOTION_DECK, PACKING_DECK, RESUME_DECK, deck_names  # noqa: F401
 
 
 def template_dir() -> Path:
@@ -211,13 +211,14 @@ def deck_stages(scene: Scene, kind: str, resume: dict | None) -> list[StagePlan]
 
 def deck_header(scene: Scene, kind: str, plans: list[StagePlan], restart: str | None, resume: dict | None) -> dict:
     """What every deck (either engine) says of itself: file name, title, restart it reads,
-    stages, and the thermo and checkpoint intervals (steps)."""
+    stages, the names of the files it writes (runfolder.files.deck_names) and the thermo and
+    checkpoint intervals (steps)."""
     filename = RESUME_DECK if resume else (PACKING_DECK if kind == "packing" else MOTION_DECK)
     title = "packing: pour and settle" if kind == "packing" else "motion: move the side wall and relax"
     if resume:
         title += f" (resumed in {resume['stage']} from {Path(restart).name}, step {resume['step']})"
     return {"kind": kind, "filename": filename, "title": title, "restart": restart, "stages": plans,
-            "final_restart": FINAL_RESTART,
+            "files": deck_names(),  # what the deck writes: final restart, checkpoints, stage outputs
             "thermo_steps": steps(scene.observe.thermo_every, scene.timestep),
             "checkpoint_steps": steps(scene.observe.checkpoint_every, scene.timestep)}
 

@@ -24,6 +24,7 @@ from granwall.model.budget import profile_estimate
 from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
 from granwall.runfolder.identity import from_parts
 from granwall.runfolder.integrity import input_problem
+from granwall.runfolder.files import PARAMS, SERIES, stage_file
 from granwall import __version__
 
 #: What to do with a finished run whose identity changed: refuse (default), rerun it, keep it.
@@ -80,7 +81,7 @@ def run_scene(run: StatePoint, kind: str, outdir: Path | None = None):
     checkpoint cadence it was made with."""
     folder = run.packing_folder if kind == "packing" else run.folder
     scene = run.packing_scene if kind == "packing" else run.scene
-    if kind == "packing" and outdir is not None and (outdir / folder / "params.json").exists():
+    if kind == "packing" and outdir is not None and (outdir / folder / PARAMS).exists():
         made = (RunFolder(outdir / folder).raw_params().get("observe") or {}).get("checkpoint_every")
         if made is not None:
             scene = scene.model_copy(update={"observe": scene.observe.model_copy(update={"checkpoint_every": made})})
@@ -188,7 +189,7 @@ def resume_deck(folder: RunFolder, m: Manifest, point: dict) -> str:
     deck = render.render_deck(scene, m.kind, {"name": m.name, "hash": m.state_point}, restart=restart, resume=point)
     folder.file(deck.filename).write_text(deck.text)
     for stage in deck.stages:
-        trim_series(folder.file(f"{stage.label}.series.dat"), point["step"])
+        trim_series(folder.file(stage_file(stage.label, SERIES)), point["step"])
     return deck.filename
 
 

@@ -28,7 +28,7 @@ from granwall.execute.monitor import LogFollower, LogState, run_flags
 from granwall.runfolder import Manifest, RunFolder, RunFolderError
 from granwall.runfolder.integrity import start_time
 from granwall.runfolder.identity import git_commit
-from granwall.runfolder.files import LOG
+from granwall.runfolder.files import LOG, STDERR, STDOUT
 
 
 class RunError(RuntimeError):
@@ -138,7 +138,7 @@ def _liggghts_command(deck: str, mpi: int, launcher: str | None, exe: str | None
     exe = exe or liggghts_engine.executable()
     if not exe:
         raise RunError("-", "setup", "no LIGGGHTS executable (apt-get install liggghts, or name it with --lmp)")
-    # The screen is stdout (stdout.txt; -screen none segfaults LIGGGHTS 3.8), line-buffered by
+    # The screen is stdout (files.STDOUT; -screen none segfaults LIGGGHTS 3.8), line-buffered by
     # stdbuf: LIGGGHTS' own ERROR line reaches the file before an MPI_Abort, which flushes nothing.
     line_buffered = [shutil.which("stdbuf"), "-oL"] if shutil.which("stdbuf") else []
     argv = [*line_buffered, exe, "-in", deck, "-log", LOG]
@@ -175,7 +175,7 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
     follower = LogFollower(folder.log)
     watcher = CheckpointWatcher(folder, m.identity.key, time.time_ns())
     t0 = time.monotonic()
-    with open(folder.file("stdout.txt"), "w") as out, open(folder.file("stderr.txt"), "w") as err:
+    with open(folder.file(STDOUT), "w") as out, open(folder.file(STDERR), "w") as err:
         proc = _launch(argv, folder.path, env, out, err)
         try:
             folder.update(pid=proc.pid, pid_start=start_time(proc.pid))
@@ -256,7 +256,7 @@ def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Mani
         stopped = f"stopped by {STOP_SIGNALS[-rc]} at step {state.step} in {where}"
         folder.update(status="running", stopped=stopped, **changes)
         raise RunInterrupted(m.name, where, stopped)
-    reason = state.error or _error_line(folder.file("stdout.txt")) or _tail(folder.file("stderr.txt"))
+    reason = state.error or _error_line(folder.file(STDOUT)) or _tail(folder.file(STDERR))
     if rc < 0 and not state.error:
         reason = signal_reason(rc) + (f" | {reason}" if reason else "")
     reason = reason or f"exit code {rc}"

@@ -35,6 +35,7 @@ from granwall.execute.jobspec import (  # noqa: F401 - part of this module's API
 from granwall.execute.jobstate import job_state  # noqa: F401 - part of this module's API
 from granwall.execute.schedulers import SCHEDULERS
 from granwall.execute.schedulers.base import check_job_id
+from granwall.runfolder.files import job_script
 
 __all__ = [
     "SCHEDULERS",
@@ -55,7 +56,7 @@ __all__ = [
 
 def script_name(scheduler: str) -> str:
     """File name of a job script inside its workdir: ``job.<scheduler>.sh``."""
-    return f"job.{schedulers.get(scheduler).name}.sh"
+    return job_script(schedulers.get(scheduler).name)
 
 
 def _body(job: Job) -> list[str]:

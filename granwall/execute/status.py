@@ -11,7 +11,7 @@ from granwall.execute.monitor import parse_log, progress
 from granwall.execute.progress import expected_steps
 from granwall.model.campaign import Campaign, CampaignError, from_dict
 from granwall.runfolder import DamagedFile, Identity, Outdir, RunFolder, RunFolderError
-from granwall.runfolder.files import JOB, read_json
+from granwall.runfolder.files import CAMPAIGN, JOB, read_json
 
 
 def status_table(outdir: Path) -> Table:
@@ -49,7 +49,7 @@ def packing_cell(folder: RunFolder, campaign: Campaign | None) -> str:
 def owner(out: Outdir) -> Campaign | None:
     """The campaign that owns the outdir (campaign.json), None when unknown or unreadable."""
     try:
-        return from_dict((out.record() or {}).get("source"), source=str(out.path / "campaign.json"))
+        return from_dict((out.record() or {}).get("source"), source=str(out.path / CAMPAIGN))
     except (CampaignError, DamagedFile):
         return None
 

@@ -152,7 +152,7 @@ class RunFolder:
 
     def earlier_logs(self) -> list[Path]:
         """Logs of earlier tries (interrupted, or failed: LAMMPS killed, crashed), oldest first."""
-        return sorted([*self.path.glob("log.*.interrupted"), *self.path.glob("log.*.failed")])
+        return sorted(p for tag in files.KEPT_LOG_TAGS for p in self.path.glob(files.kept_log("*", tag)))
 
     def logs(self) -> list[Path]:
         """Every log of the run that counts: interrupted tries, oldest first, then the current one."""
@@ -162,7 +162,7 @@ class RunFolder:
         """Move the current log aside as ``log.<time>.<tag>`` (interrupted, failed); never delete it."""
         if not self.log.exists():
             return None
-        target = self.file(f"log.{time.time_ns()}.{tag}")
+        target = self.file(files.kept_log(time.time_ns(), tag))
         self.log.rename(target)
         return target
 
@@ -175,11 +175,11 @@ class RunFolder:
         """Move the outputs of an earlier try into previous-<time>/ (nothing is deleted);
         ``everything``: its manifest and decks too (a stale run made anew)."""
         keep = {files.PARAMS, files.LOCK, files.JOB} if everything else files.OWN_FILES | {files.JOB}
-        stale = [p for p in self.path.iterdir() if p.name not in keep and not p.name.startswith(("job.", "previous-"))
+        stale = [p for p in self.path.iterdir() if p.name not in keep and not p.name.startswith((files.JOB_PREFIX, files.PREVIOUS))
                  and p.suffix not in (".out", ".err")]
         if not stale:
             return None
-        target = self.file(f"previous-{time.strftime('%Y%m%dT%H%M%S')}-{time.time_ns() % 10**6:06d}")
+        target = self.file(f"{files.PREVIOUS}{time.strftime('%Y%m%dT%H%M%S')}-{time.time_ns() % 10**6:06d}")
         target.mkdir()
         for p in stale:
             p.rename(target / p.name)

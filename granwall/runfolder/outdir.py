@@ -8,12 +8,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from granwall.runfolder import files
-from granwall.runfolder.files import DamagedFile, RunFolderError, read_json, write_json
+from granwall.runfolder.files import ANALYSIS, DamagedFile, RunFolderError, read_json, write_json  # noqa: F401 - ANALYSIS re-exported
 from granwall.runfolder.folder import RunFolder
-
-#: The analysis folder inside an outdir; never a run.
-ANALYSIS = "analysis"
-
 
 class Outdir:
     """``runs/<campaign>/``: one campaign's run folders (packings and motions)."""

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from granwall.model.campaign import CampaignError, load
 from granwall.runfolder.folder import RunFolder
+from granwall.runfolder.files import MANIFEST
 
 
 def folder_for(campaign_path: Path, name: str, outdir: Path | None = None) -> Path:
@@ -31,7 +32,7 @@ def folder_for(campaign_path: Path, name: str, outdir: Path | None = None) -> Pa
 def pick(campaign_path: Path, name: str, outdir: Path | None = None) -> Path:
     """The finished run folder of state point ``name`` (or ``packing-<hash>`` of a packing)."""
     folder = folder_for(campaign_path, name, outdir)
-    if not (folder / "manifest.json").exists():
+    if not (folder / MANIFEST).exists():
         raise CampaignError(f"{name}: its run folder {folder} does not exist (granwall run {campaign_path} first)")
     status = RunFolder(folder).state()
     if status != "done":

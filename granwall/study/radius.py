@@ -21,6 +21,7 @@ import pandas as pd
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import discover_runs, read_atoms, read_profile
 from granwall.analysis.observe import mobilisation as mob
+from granwall.runfolder.files import ATOMS, LOG, PROFILE, SERIES
 
 #: The paper's values at R = 10 d for the original packing (Landry & Grest 2004, Sec. V and Fig. 10(a);
 #: kappa of the Vanel-Clement form from their Ref. [8], "slightly greater than 1", quoted in Sec. III).
@@ -38,7 +39,7 @@ def stage_value(run, label: str, name: str):
 def log_stage_step(run, label: str, edge: str) -> int | None:
     """The step of the deck's own 'GRANWALL-STAGE <edge> <label> step N' line in the run's log: a running run's
     manifest records its stages only when it ends."""
-    path = run.path / "log.lammps"
+    path = run.path / LOG
     if not path.exists():
         return None
     marker = f"GRANWALL-STAGE {edge} {label} step "
@@ -56,7 +57,7 @@ def stage_step(run, label: str, edge: str) -> int | None:
 
 def series_minimum(run, setup: obs.Setup) -> dict:
     """The smallest sigma_base (mg/d^2) of the movement's series and the wall travel (d) there."""
-    path = run.file("move_wall", "series.dat")
+    path = run.file("move_wall", SERIES)
     if not path.exists():
         return {}
     blocks = read_profile(path, run.profile_slabs)
@@ -69,10 +70,10 @@ def series_minimum(run, setup: obs.Setup) -> dict:
 def state_row(run, label: str, model: str) -> dict:
     """Every quantity of granwall.study.mobilisation for the end of stage ``label`` of ``run``."""
     setup = obs.Setup.from_run(run)
-    block = read_profile(run.file(label, "profile.dat"), run.profile_slabs)[-1]
+    block = read_profile(run.file(label, PROFILE), run.profile_slabs)[-1]
     profile = obs.stress_profile(block.table, setup)
     z0 = obs.pile_height(profile, setup)
-    atoms = read_atoms(run.file(label, "atoms.dump"))
+    atoms = read_atoms(run.file(label, ATOMS))
     contacts = mob.wall_contacts(atoms, setup, z0, obs.ZetaRegions().middle)
     row = {"run": run.name, "state": label, "radius": setup.radius, "grains": setup.n_mobile,
            "seed": run.params.get("seed"), "mu_wall": setup.mu_wall, "wall_velocity": run.wall_velocity,
@@ -87,7 +88,7 @@ def state_row(run, label: str, model: str) -> dict:
 
 def moved(run) -> bool:
     """Whether the run's wall movement has ended and its end state is on disk (the relax may still run)."""
-    return stage_step(run, "move_wall", "end") is not None and run.file("move_wall", "atoms.dump").exists()
+    return stage_step(run, "move_wall", "end") is not None and run.file("move_wall", ATOMS).exists()
 
 
 def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:

@@ -22,6 +22,7 @@ import pandas as pd
 
 from granwall.analysis import observables as obs
 from granwall.analysis.readers import discover_runs, load_run, read_atoms, read_pairs, read_profile
+from granwall.runfolder.files import ATOMS, MANIFEST, PAIRS, PROFILE
 
 #: Physics quantities per state; LENGTHS scale with R (Janssen: l, sigma_sat, H ~ R), so the
 #: size variant's values are compared after multiplying by R_ref / R.
@@ -45,7 +46,7 @@ def overlaps(atoms: pd.DataFrame, pairs: pd.DataFrame) -> np.ndarray:
 def state_physics(run, label: str, model: str) -> dict:
     """Observables of ``run`` at the end of stage ``label`` (profile, atoms and pairs dumps)."""
     setup = obs.Setup.from_run(run)
-    prof = obs.stress_profile(read_profile(run.file(label, "profile.dat"), run.profile_slabs)[-1].table, setup)
+    prof = obs.stress_profile(read_profile(run.file(label, PROFILE), run.profile_slabs)[-1].table, setup)
     z0 = obs.pile_height(prof, setup)
     phi = obs.packing_fraction(prof, setup, z0)
     out = {"pile_height": z0 - setup.base_top, "packing_fraction": phi,
@@ -57,7 +58,7 @@ def state_physics(run, label: str, model: str) -> dict:
                 "fit_ok": bool(fit.stderr["janssen_length"] < 0.5 * fit.params["janssen_length"])}
     if math.isfinite(saturation := obs.sigma_base(prof, setup)):
         out["sigma_base"] = saturation
-    atoms_path, pairs_path = run.file(label, "atoms.dump"), run.file(label, "pairs.dump")
+    atoms_path, pairs_path = run.file(label, ATOMS), run.file(label, PAIRS)
     if atoms_path.exists():
         atoms = read_atoms(atoms_path)
         out["wall_zeta"] = obs.zeta_summary(obs.wall_zeta(atoms, setup, z0, obs.ZetaRegions().middle))["mean"]
@@ -93,7 +94,7 @@ def measure(folder: Path, names: tuple[str, str] | None = None) -> dict:
     hold runs of older parameters; without ``names`` the first packing and motion run found."""
     folder = Path(folder)
     if names is not None:
-        runs = [load_run(folder / n) for n in names if (folder / n / "manifest.json").exists()]
+        runs = [load_run(folder / n) for n in names if (folder / n / MANIFEST).exists()]
     else:
         runs = discover_runs(folder) if folder.exists() else []
     packing = next((r for r in runs if not r.is_motion), None)
