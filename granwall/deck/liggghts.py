@@ -20,6 +20,7 @@ primitive with ``shear z v_s``), no ``fix pour`` (``insert/rate/region``) and no
 from __future__ import annotations
 
 from granwall import __version__
+from granwall.model.engines import LIGGGHTS
 from granwall.model.physics import grain_volume
 from granwall.model.schema import Contact, Scene
 
@@ -88,10 +89,6 @@ PAIR_COLUMN_NAMES = ["x1", "y1", "z1", "x2", "y2", "z2", "id1", "id2", "periodic
                      "fnx", "fny", "fnz", "ftx", "fty", "ftz"]
 PAIR_DUMP_COLUMNS = {f"c_pair_contacts[{i + 1}]": name for i, name in enumerate(PAIR_COLUMN_NAMES)}
 
-#: Profiles are one atom variable per slab and quantity: bound the slab count of a LIGGGHTS deck.
-MAX_SLABS = 2000
-
-
 def _is_prime(n: int) -> bool:
     return n > 1 and all(n % k for k in range(2, int(n**0.5) + 1))
 
@@ -152,7 +149,7 @@ def render(scene: Scene, run: dict, deck: dict, geo: dict, environment) -> str:
         prof={"slabs": slab_count(scene)} if scene.observe.profiles else {},
         pour=pour_context(scene, geo) if deck["kind"] == "packing" and not first.resume else {},
     )
-    return environment.get_template("liggghts/deck.lig.j2").render(**context)
+    return environment.get_template(LIGGGHTS.template).render(**context)
 
 
 def slab_count(scene: Scene) -> int:

@@ -15,7 +15,9 @@ from pathlib import Path
 import jinja2
 
 from granwall import __version__
+from granwall.deck import liggghts, styles
 from granwall.deck.base import base_geometry
+from granwall.model.engines import LAMMPS, LIGGGHTS
 from granwall.model.schema import Fill, MoveWall, Quiesce, Scene, split_protocol
 from granwall.runfolder.files import FINAL_RESTART, MOTION_DECK, PACKING_DECK, RESUME_DECK, deck_names  # noqa: F401
 
@@ -180,8 +182,6 @@ def geometry(scene: Scene) -> dict:
 def wall_context(scene: Scene, kind: str = "packing") -> dict:
     """The side wall's and the floor's wall models; a motion deck's side wall has the motion's
     friction (protocol.move_wall.mu_wall, when given), the floor keeps contact.mu_wall."""
-    from granwall.deck import styles
-
     obs = scene.observe
     contacts = " contacts" if (obs.profiles or obs.contacts) else ""
     side = scene.contact
@@ -223,34 +223,38 @@ def deck_header(scene: Scene, kind: str, plans: list[StagePlan], restart: str | 
             "checkpoint_steps": steps(scene.observe.checkpoint_every, scene.timestep)}
 
 
+def lammps_text(scene: Scene, run: dict, deck: dict, geo: dict, env: jinja2.Environment) -> str:
+    """The text of the LAMMPS deck of ``scene`` whose header (kind, file name, stage plans,
+    restart, intervals, file names) is ``deck`` and whose geometry is ``geo``."""
+    first = deck["stages"][0]
+    moving = first.kind == "move_wall" and first.resume and not first.skip_run
+    wall = wall_context(scene, deck["kind"]) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
+    values = "c_slab_count c_slab_szz" + (" c_slab_wall_fz" if wall["contacts"] else "")
+    wall_columns = "".join(f" f_side_wall[{i}]" for i in range(1, 8)) if wall["contacts"] else ""
+    contact = {"pair_style": styles.pair_style(scene.contact), "description": styles.pair_description(scene.contact)}
+    return env.get_template(LAMMPS.template).render(
+        version=__version__, deck=deck, run=run, scene=scene, obs=scene.observe, geo=geo,
+        wall=wall, contact=contact, times=scene.contact_times(), profile_values=values,
+        wall_columns=wall_columns,
+    )
+
+
+#: engine name (model.engines.ENGINES) -> its deck renderer: (scene, run, header, geometry, Jinja
+#: environment) -> deck text. An engine's renderer is one module of this package (deck/liggghts.py).
+RENDERERS = {LAMMPS.name: lammps_text, LIGGGHTS.name: liggghts.render}
+
+
 def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
                 resume: dict | None = None) -> Deck:
-    """Render the ``packing`` or ``motion`` deck of ``scene`` for the run ``run`` (name, hash).
+    """Render the ``packing`` or ``motion`` deck of ``scene`` for the run ``run`` (name, hash),
+    with the renderer of the scene's engine (RENDERERS).
 
     ``resume`` ({"stage", "begin_step", "begin_time", "completed", "checkpoint"}) renders the
-    deck that continues an interrupted run from its checkpoint instead. A LIGGGHTS scene
-    (``scene.engine``) gets granwall.deck.liggghts' deck.
+    deck that continues an interrupted run from its checkpoint instead.
     """
-    from granwall.deck import styles
-
     plans = deck_stages(scene, kind, resume)
     if resume:
         restart = resume["checkpoint"]
     deck = deck_header(scene, kind, plans, restart, resume)
-    if scene.engine == "liggghts":
-        from granwall.deck import liggghts
-
-        text = liggghts.render(scene, run, deck, geometry(scene), environment())
-        return Deck(kind, deck["filename"], text, plans, restart)
-    first = plans[0]
-    moving = first.kind == "move_wall" and first.resume and not first.skip_run
-    wall = wall_context(scene, kind) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
-    values = "c_slab_count c_slab_szz" + (" c_slab_wall_fz" if wall["contacts"] else "")
-    wall_columns = "".join(f" f_side_wall[{i}]" for i in range(1, 8)) if wall["contacts"] else ""
-    contact = {"pair_style": styles.pair_style(scene.contact), "description": styles.pair_description(scene.contact)}
-    text = environment().get_template("deck.lmp.j2").render(
-        version=__version__, deck=deck, run=run, scene=scene, obs=scene.observe, geo=geometry(scene),
-        wall=wall, contact=contact, times=scene.contact_times(), profile_values=values,
-        wall_columns=wall_columns,
-    )
+    text = RENDERERS[scene.engine](scene, run, deck, geometry(scene), environment())
     return Deck(kind, deck["filename"], text, plans, restart)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Callable, Literal
 
 from granwall.deck import render
-from granwall.execute import engine
+from granwall.execute import engines
 from granwall.execute.resume import resume_point, trim_series
 from granwall.execute import runner
 from granwall.execute.runner import RunError, RunInterrupted, execute
@@ -40,25 +40,17 @@ class Outcome:
 
 
 def check_engine(campaign: Campaign) -> None:
-    """Refuse a scene the installed LAMMPS cannot run as asked (before anything is written)."""
-    if any(getattr(r.scene, "engine", "lammps") == "liggghts" for r in campaign.runs):
-        from granwall.execute import liggghts_engine
-
-        usable, why = liggghts_engine.available()
-        if not usable:
-            raise CampaignError(f"engine = 'liggghts': {why}")
-    if any(r.scene.container.backend == "zcylinder" for r in campaign.runs) and not engine.info()["has_zcylinder"]:
-        raise CampaignError(f"container.wall_backend = 'zcylinder': LAMMPS {engine.info()['version']} has no "
-                            "zcylinder wall style; use 'region' (or 'auto')")
+    """Refuse a scene the installed engine cannot run as asked (before anything is written)."""
+    for name in dict.fromkeys(r.scene.engine for r in campaign.runs):
+        why = engines.get(name).problem([r.scene for r in campaign.runs if r.scene.engine == name])
+        if why:
+            raise CampaignError(why)
 
 
 def engine_version(scene) -> str:
-    """The version of the engine ``scene``'s decks run on: the LAMMPS module's, or LIGGGHTS' ("liggghts 3.8.0")."""
-    if getattr(scene, "engine", "lammps") == "liggghts":
-        from granwall.execute import liggghts_engine
-
-        return f"liggghts {liggghts_engine.info()['version_number']}"
-    return str(engine.info()["version"])
+    """The version of the engine ``scene``'s decks run on, as the run's identity holds it: the
+    LAMMPS module's, or LIGGGHTS' ("liggghts 3.8.0")."""
+    return engines.get(scene.engine).identity_version()
 
 
 def render_run(run: StatePoint, kind: str, packing: Identity | None = None,

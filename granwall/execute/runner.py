@@ -9,12 +9,9 @@ and LAMMPS' own error line; nothing in the folder is deleted.
 from __future__ import annotations
 
 import ctypes
-import os
 import platform
-import shutil
 import signal
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -22,30 +19,15 @@ from datetime import datetime, timezone
 from typing import Callable
 
 from granwall import __version__
-from granwall.execute import engine, schedulers
+from granwall.execute import engines, schedulers
+from granwall.execute.errors import RunError, RunInterrupted  # noqa: F401 - part of this module's API
 from granwall.execute.checkpoints import CheckpointWatcher
 from granwall.execute.monitor import LogFollower, LogState, run_flags
+from granwall.model.engines import LAMMPS
 from granwall.runfolder import Manifest, RunFolder, RunFolderError
 from granwall.runfolder.integrity import start_time
 from granwall.runfolder.identity import git_commit
-from granwall.runfolder.files import LOG, STDERR, STDOUT
-
-
-class RunError(RuntimeError):
-    """A run that did not finish: which run, which stage, why."""
-
-    def __init__(self, run: str, stage: str, reason: str):
-        super().__init__(f"run {run} failed in stage '{stage}': {reason}")
-        self.run, self.stage, self.reason = run, stage, reason
-
-
-class RunInterrupted(RunError):
-    """A run stopped by a signal (Ctrl-C, SIGTERM, SIGHUP): interrupted, to be resumed."""
-
-    def __init__(self, run: str, stage: str, reason: str):
-        RuntimeError.__init__(self, f"run {run} interrupted in stage '{stage}': {reason}; "
-                                    "continue it with --resume")
-        self.run, self.stage, self.reason = run, stage, reason
+from granwall.runfolder.files import STDERR, STDOUT
 
 
 #: Signals that interrupt a run (it stays resumable) rather than fail it.
@@ -80,23 +62,12 @@ def signal_reason(rc: int) -> str:
     return f"LAMMPS was killed by {name}" + (f" ({names[-rc]})" if -rc in names else "")
 
 
-def versions(lmp_exe: str | None = None, engine_name: str = "lammps") -> dict:
+def versions(lmp_exe: str | None = None, engine_name: str = LAMMPS.name) -> dict:
     """Versions of everything that runs the deck (``lmp_exe``: a cluster's own LAMMPS, or LIGGGHTS)."""
     import numpy
 
-    if engine_name == "liggghts":
-        from granwall.execute import liggghts_engine
-
-        lig = liggghts_engine.info(lmp_exe)
-        return {"granwall": __version__, "granwall_commit": git_commit(), "engine": "liggghts",
-                "liggghts": lig["version"],
-                "liggghts_executable": lig["executable"], "python": platform.python_version(),
-                "numpy": numpy.__version__, "host": platform.node()}
-    lmp = engine.info()
-    return {"granwall": __version__, "granwall_commit": git_commit(), "lammps": lmp["version"],
-            "lammps_packages": lmp["packages"],
-            "lammps_executable": lmp_exe or "python module", "python": platform.python_version(),
-            "numpy": numpy.__version__, "host": platform.node()}
+    return {"granwall": __version__, "granwall_commit": git_commit(), **engines.get(engine_name).versions(lmp_exe),
+            "python": platform.python_version(), "numpy": numpy.__version__, "host": platform.node()}
 
 
 def now() -> str:
@@ -104,49 +75,11 @@ def now() -> str:
 
 
 def command(deck: str, mpi: int, omp: int, launcher: str | None = None, lmp: str | None = None,
-            engine_name: str = "lammps") -> list[str]:
-    """The argv that runs ``deck`` in its folder: Python module for one rank, an MPI launcher
-    (the wheel's mpirun, or e.g. srun) with an lmp executable for more. A LIGGGHTS deck
-    (``engine_name``) always runs the liggghts executable (``lmp`` names another one), under
-    the system's (OpenMPI) mpirun for more than one rank."""
-    if engine_name == "liggghts":
-        return _liggghts_command(deck, mpi, launcher, lmp)
-    accel = ["-sf", "omp", "-pk", "omp", str(omp)] if omp > 1 else []
-    if mpi <= 1 and lmp is None:
-        return [sys.executable, "-m", "granwall.execute.worker", deck, LOG, *accel]
-    exe = [lmp or engine.lmp_executable(), "-in", deck, "-log", LOG, "-screen", "none", *accel]
-    if mpi <= 1:
-        return exe
-    launch = launcher or engine.mpirun_executable()
-    args = schedulers.launch_args(launch, mpi, wheel_mpich=lmp is None)  # srun, flux run
-    return [launch, *(["-np", str(mpi)] if args is None else args), *exe]
-
-
-def _engine_env(engine_name: str) -> dict[str, str]:
-    """The child's environment: the wheel's MPICH on the loader path for LAMMPS; for LIGGGHTS
-    (OpenMPI) without it, root allowed."""
-    if engine_name == "liggghts":
-        from granwall.execute import liggghts_engine
-
-        return liggghts_engine.subprocess_env()
-    return engine.subprocess_env()
-
-
-def _liggghts_command(deck: str, mpi: int, launcher: str | None, exe: str | None) -> list[str]:
-    from granwall.execute import liggghts_engine
-
-    exe = exe or liggghts_engine.executable()
-    if not exe:
-        raise RunError("-", "setup", "no LIGGGHTS executable (apt-get install liggghts, or name it with --lmp)")
-    # The screen is stdout (files.STDOUT; -screen none segfaults LIGGGHTS 3.8), line-buffered by
-    # stdbuf: LIGGGHTS' own ERROR line reaches the file before an MPI_Abort, which flushes nothing.
-    line_buffered = [shutil.which("stdbuf"), "-oL"] if shutil.which("stdbuf") else []
-    argv = [*line_buffered, exe, "-in", deck, "-log", LOG]
-    if mpi <= 1:
-        return argv
-    launch = launcher or liggghts_engine.mpirun_executable()
-    args = schedulers.launch_args(launch, mpi, wheel_mpich=False)  # srun, flux run
-    return [launch, *(["--allow-run-as-root", "--oversubscribe", "-np", str(mpi)] if args is None else args), *argv]
+            engine_name: str = LAMMPS.name) -> list[str]:
+    """The argv that runs ``deck`` in its folder: the engine's own (execute.engines: for LAMMPS the
+    Python module for one rank, an MPI launcher such as the wheel's mpirun or srun with an lmp
+    executable for more; for LIGGGHTS its executable, under the system's mpirun)."""
+    return engines.get(engine_name).command(deck, mpi, omp, launcher, lmp)
 
 
 def _die_with_parent() -> None:
@@ -161,11 +94,11 @@ def execute(folder: RunFolder, mpi: int = 1, omp: int = 1,
     """Run the deck in ``folder`` (its own, or ``deck``, e.g. a resume deck) to the end;
     update and return its manifest. The caller holds the folder's lock."""
     m = folder.manifest()
-    engine_name = getattr(folder.params(), "engine", "lammps")
+    engine_name = folder.params().engine
     argv = command(deck or m.deck, mpi, omp, launcher, lmp, engine_name)
-    env = _engine_env(engine_name) | {"OMP_NUM_THREADS": str(omp)}
-    if lmp and engine_name == "lammps":
-        _check_executable(m.name, lmp, folder.file(deck or m.deck), env)
+    env = engines.get(engine_name).env() | {"OMP_NUM_THREADS": str(omp)}
+    if lmp:
+        engines.get(engine_name).check_executable(m.name, lmp, folder.file(deck or m.deck), env)
     if STOP.is_set():
         raise RunInterrupted(m.name, "setup", "granwall was asked to stop before it started")
     m = folder.update(status="running", started=now(), command=argv, mpi_ranks=mpi, omp_threads=omp,
@@ -211,20 +144,6 @@ def _exited(proc: subprocess.Popen, seconds: float) -> bool:
     except subprocess.TimeoutExpired:
         return False
     return True
-
-
-def _check_executable(run: str, lmp: str, deck, env: dict) -> None:
-    """Refuse, before anything runs, a cluster's own LAMMPS that lacks a command of the deck
-    (parsed with -skiprun; e.g. Debian's 29 Sep 2021 release has no extract_setting())."""
-    from granwall.execute.liggghts_engine import refused_commands
-
-    try:
-        refused = refused_commands(lmp, deck, env)
-    except ValueError as exc:
-        raise RunError(run, "setup", f"--lmp {exc}") from None
-    if refused:
-        listed = "; ".join(f"'{cmd}' ({err})" for cmd, err in refused[:3])
-        raise RunError(run, "setup", f"{lmp} cannot run this deck: {listed}")
 
 
 def stage_results(merged: LogState, dt: float) -> list[dict]:

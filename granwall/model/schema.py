@@ -15,6 +15,7 @@ from typing import Annotated, Literal, Optional, Union
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from granwall.model import physics
+from granwall.model.engines import ENGINES
 
 #: The densest random packing a pour can reach; used to check that N spheres fit.
 RANDOM_CLOSE_PACKING = 0.64
@@ -315,6 +316,10 @@ class Observe(Strict):
     checkpoint_every: Real = Field(50.0, gt=0, le=MAX_TIME, description="restart checkpoint interval (tau)")
 
 
+#: The engines a scene may name (model.engines.ENGINES).
+EngineName = Literal[tuple(ENGINES)]
+
+
 class Scene(Strict):
     """One fully specified experiment: a container, its grains, contacts and protocol."""
 
@@ -329,9 +334,9 @@ class Scene(Strict):
         min_length=1, max_length=MAX_STAGES,
     )
     observe: Observe = Observe()
-    engine: Literal["lammps", "liggghts"] = Field(
-        "lammps", description="the simulation engine the decks are rendered for: 'lammps' (granwall's "
-        "pinned LAMMPS) or 'liggghts' (LIGGGHTS 3.8, templates/liggghts/; docs/engines.md)")
+    engine: EngineName = Field(
+        next(iter(ENGINES)), description="the simulation engine the decks are rendered for: "
+        + " or ".join(f"'{e.name}' ({e.description})" for e in ENGINES.values()))
 
     @model_validator(mode="after")
     def _check_scene(self):
@@ -434,43 +439,38 @@ def _check_protocol(protocol: list) -> None:
         raise ValueError("protocol: a 'settle' stage must come between 'fill' and the first 'move_wall'")
 
 
-#: Most slabs a LIGGGHTS profile may have (one atom variable per slab and quantity).
-LIGGGHTS_MAX_SLABS = 2000
+def engine_choices(scene: Scene) -> set[str]:
+    """What ``scene`` asks that an engine may refuse, each named as ``model.engines.Refusal.choice``."""
+    choices = {f"contact.model = {scene.contact.model!r}", f"container.wall_backend = {scene.container.wall_backend!r}",
+               f"base.layout = {scene.base.layout!r}"}
+    choices |= {f"protocol rattlers = {s.rattlers!r}" for s in scene.protocol if isinstance(s, Quiesce)}
+    if _has_fill(scene) and scene.fill.layers > 1:
+        choices.add("fill.layers > 1")
+    if any(isinstance(s, MoveWall) and s.mu_wall is not None for s in scene.protocol):
+        choices.add("protocol move_wall.mu_wall")
+    return choices
 
 
 def _check_engine(scene: Scene) -> None:
-    """Refuse, with the reason, what a LIGGGHTS 3.8 deck cannot do (docs/engines.md)."""
-    if scene.engine != "liggghts":
-        return
-    refusals = [
-        (scene.contact.model == "hertz", "contact.model = 'hertz'", "granwall's LIGGGHTS decks render Hookean "
-         "contacts only (hooke/stiffness); LIGGGHTS' hertz/stiffness is parametrised differently; use 'hooke'"),
-        (scene.container.wall_backend == "region", "container.wall_backend = 'region'", "LIGGGHTS has no "
-         "wall/gran/region; its side wall is the zcylinder primitive: use 'auto' or 'zcylinder'"),
-        (scene.base.layout == "random", "base.layout = 'random'", "LIGGGHTS' create_atoms random has no overlap "
-         "check; use the 'lattice' base"),
-        (_has_fill(scene) and scene.fill.layers > 1, "fill.layers > 1", "the LIGGGHTS deck pours in one "
-         "continuous rain; use layers = 1"),
-        (any(isinstance(s, Quiesce) and s.rattlers == "quench" for s in scene.protocol),
-         "protocol rattlers = 'quench'", "the LIGGGHTS deck offers 'exclude' and 'report' only"),
-        (any(isinstance(s, MoveWall) and s.mu_wall is not None for s in scene.protocol),
-         "protocol move_wall.mu_wall", "the LIGGGHTS deck has one wall friction (contact.mu_wall); use that"),
-    ]
-    if scene.observe.profiles and _has_fill(scene):
+    """Refuse, with the reason, what the scene's engine cannot do (its row of model.engines.ENGINES)."""
+    spec = ENGINES[scene.engine]
+    refused = spec.refusal(engine_choices(scene))
+    if refused:
+        raise ValueError(f"{refused.choice} with engine = '{spec.name}': {refused.why}")
+    if spec.max_profile_slabs and scene.observe.profiles and _has_fill(scene):
         slabs = math.ceil((scene.fill.height + scene.particles.diameter) / scene.observe.profiles.slab)
-        refusals.append((slabs > LIGGGHTS_MAX_SLABS, f"observe.profiles.slab = {scene.observe.profiles.slab:g} d",
-                         f"{slabs} slabs; a LIGGGHTS profile has at most {LIGGGHTS_MAX_SLABS} (one variable per slab)"))
-    for refused, what, why in refusals:
-        if refused:
-            raise ValueError(f"{what} with engine = 'liggghts': {why}")
+        if slabs > spec.max_profile_slabs:
+            raise ValueError(f"observe.profiles.slab = {scene.observe.profiles.slab:g} d with engine = '{spec.name}': "
+                             f"{slabs} slabs; a {spec.label} profile has at most {spec.max_profile_slabs} "
+                             "(one variable per slab)")
 
 
 def _check_wall_stop(scene: Scene) -> None:
     """A gradual stop needs a wall whose position follows a formula: the region backend."""
     for k, s in enumerate(scene.protocol):
-        if isinstance(s, MoveWall) and s.stop_time > 0 and (scene.engine == "liggghts" or
-                                                             scene.container.backend != "region"):
-            where = "engine = 'liggghts'" if scene.engine == "liggghts" else "container.wall_backend = 'zcylinder'"
+        can_stop = ENGINES[scene.engine].wall_stop
+        if isinstance(s, MoveWall) and s.stop_time > 0 and (not can_stop or scene.container.backend != "region"):
+            where = f"engine = '{scene.engine}'" if not can_stop else "container.wall_backend = 'zcylinder'"
             raise ValueError(f"protocol[{k}].stop_time = {s.stop_time:g} tau with {where}: a zcylinder wall moves at "
                              "one constant shear velocity per fix, so it cannot decelerate; use stop_time = 0, or "
                              "wall_backend 'region' on LAMMPS")

@@ -13,6 +13,7 @@ from datetime import datetime
 import pandas as pd
 
 import granwall
+from granwall.model.engines import ENGINES
 from granwall.runfolder import quiescence_words
 from granwall.runfolder.identity import git_commit  # noqa: F401 - re-exported
 
@@ -26,19 +27,21 @@ PAPER_SETUP = ("N = 50,000 monodisperse spheres (diameter d, mass m) in a cylind
 
 
 def engine_version(versions: dict) -> str:
-    """'LAMMPS 22 Jul 2025 (20250722)' or 'LIGGGHTS <version>' from a manifest's ``versions``;
+    """'LAMMPS 22 Jul 2025 (20250722)' or 'LIGGGHTS <version>' from a manifest's ``versions``
+    (the engine it names, else the first of model.engines.ENGINES whose version it holds);
     'unknown' when the manifest has none."""
     versions = versions or {}
-    if versions.get("engine") == "liggghts" or "liggghts" in versions:
-        return f"LIGGGHTS {versions.get('liggghts', 'unknown version')}"
-    raw = versions.get("lammps")
+    spec = ENGINES.get(versions.get("engine")) or next((e for e in ENGINES.values() if e.version_key in versions), None)
+    raw = versions.get(spec.version_key) if spec else None
     if raw is None:
-        return "unknown"
+        return f"{spec.label} unknown version" if spec else "unknown"
+    if not spec.dated_versions:
+        return f"{spec.label} {raw}"
     try:
         date = datetime.strptime(str(raw), "%Y%m%d").strftime("%-d %b %Y")
     except ValueError:
-        return f"LAMMPS {raw}"
-    return f"LAMMPS {date} ({raw})"
+        return f"{spec.label} {raw}"
+    return f"{spec.label} {date} ({raw})"
 
 
 def _num(v) -> str:
