@@ -272,16 +272,25 @@ def _fake_bin(tmp_path: Path, name: str, body: str) -> dict[str, str]:
     return {"PATH": f"{bindir}{os.pathsep}{os.environ['PATH']}", "FAKE_LOG": str(tmp_path / "calls")}
 
 
-def test_fake_sbatch_ids_and_dependencies(tmp_path):
-    env = _fake_bin(tmp_path, "sbatch", 'n=$(($(wc -l < "$FAKE_LOG" 2>/dev/null || echo 0) + 40))\n'
-                                        'echo "$PWD|$*" >> "$FAKE_LOG"; echo "$n;cluster"\n')
+@pytest.mark.parametrize("scheduler, tool, body, ids, dependency, call", [
+    ("slurm", "sbatch", 'n=$(($(wc -l < "$FAKE_LOG" 2>/dev/null || echo 0) + 40))\n'
+                        'echo "$PWD|$*" >> "$FAKE_LOG"; echo "$n;cluster"\n',
+     ["40", "41"], "#SBATCH --dependency=afterok:40", "--parsable {script}"),
+    # Flux: FLUX_F58_FORCE_ASCII is set; an id printed with the F58 'ƒ' is recorded with 'f'
+    ("flux", "flux", 'echo "$PWD|$*|$FLUX_F58_FORCE_ASCII" >> "$FAKE_LOG"\n'
+                     'n=$(wc -l < "$FAKE_LOG"); [ "$n" = 1 ] && echo "\u0192Abc1" || echo fXyz2\n',
+     ["fAbc1", "fXyz2"], "# flux: --dependency=afterok:fAbc1", "batch {script}|1"),
+])
+def test_fake_submit_ids_and_dependencies(tmp_path, scheduler, tool, body, ids, dependency, call):
+    """Each script is submitted from its workdir, its id read, and the next job waits for it."""
+    env = _fake_bin(tmp_path, tool, body)
     jobs = [_job(tmp_path, name="a", workdir=tmp_path / "a"),
             _job(tmp_path, name="b", workdir=tmp_path / "b", after=("a",))]
-    res = submit(jobs, "slurm", env=env)
-    assert [r.job_id for r in res] == ["40", "41"]
-    assert "#SBATCH --dependency=afterok:40" in res[1].script_text.splitlines()
+    res = submit(jobs, scheduler, env=env)
+    assert [r.job_id for r in res] == ids
+    assert dependency in res[1].script_text.splitlines()
     calls = (tmp_path / "calls").read_text().splitlines()
-    assert calls[1] == f"{(tmp_path / 'b').absolute()}|--parsable {res[1].script_path}"
+    assert calls[1] == f"{(tmp_path / 'b').absolute()}|" + call.format(script=res[1].script_path)
     assert res[1].script_path.read_text() == res[1].script_text
 
 
@@ -307,20 +316,6 @@ def test_fake_qsub_and_bsub(tmp_path):
     [res] = submit([_job(tmp_path)], "lsf", env=env)
     assert res.job_id == "9"
     assert (tmp_path / "calls.stdin").read_text() == res.script_text
-
-
-def test_fake_flux_batch_ascii_ids_and_dependencies(tmp_path):
-    """flux batch gets the script (run in its workdir) with FLUX_F58_FORCE_ASCII set; an id printed
-    with the F58 'ƒ' is recorded with 'f' and reaches the next job's dependency directive."""
-    env = _fake_bin(tmp_path, "flux", 'echo "$PWD|$*|$FLUX_F58_FORCE_ASCII" >> "$FAKE_LOG"\n'
-                                      'n=$(wc -l < "$FAKE_LOG"); [ "$n" = 1 ] && echo "\u0192Abc1" || echo fXyz2\n')
-    jobs = [_job(tmp_path, name="a", workdir=tmp_path / "a"),
-            _job(tmp_path, name="b", workdir=tmp_path / "b", after=("a",))]
-    res = submit(jobs, "flux", env=env)
-    assert [r.job_id for r in res] == ["fAbc1", "fXyz2"]
-    assert "# flux: --dependency=afterok:fAbc1" in res[1].script_text.splitlines()
-    calls = (tmp_path / "calls").read_text().splitlines()
-    assert calls[1] == f"{(tmp_path / 'b').absolute()}|batch {res[1].script_path}|1"
 
 
 @pytest.mark.parametrize("word, state", [("PENDING", "pending"), ("RUNNING", "running"),

@@ -31,7 +31,7 @@ from pathlib import Path
 from granwall import __version__
 from granwall.deck.styles import g, pair_style, wall_model
 from granwall.model.plan import ATOM_STEPS_PER_SECOND
-from granwall.model.schema import Contact
+from granwall.model.schema import GRAIN_DENSITY, Contact
 
 #: The calibration packing: grains on an fcc lattice (nearest neighbours NN_DISTANCE d, just in
 #: contact) filling a cylinder of radius RADIUS d from the floor up to HEIGHT d (~1,000 grains).
@@ -130,7 +130,7 @@ region          pile cylinder z 0.0 0.0 {RADIUS - 0.55} 0.55 {HEIGHT} units box
 create_atoms    1 region pile
 displace_atoms  all random 0.002 0.002 0.002 48211 units box
 set             type 1 diameter 1.0
-set             type 1 density {g(6 / math.pi)}
+set             type 1 density {g(GRAIN_DENSITY)}
 
 # ---- contacts: {pair_style(contact)} ----
 pair_style      {pair_style(contact)}

@@ -48,6 +48,18 @@ def directive_path(workdir: Path, filename: str) -> str:
     return str(workdir / filename) if _DIRECTIVE_PATH_RE.fullmatch(str(workdir)) else filename
 
 
+def output_files(job: Job, pattern: str) -> tuple[str, str]:
+    """Where the scheduler writes the job's stdout and stderr, for its directives:
+    ``<name>.<pattern>.out`` and ``.err`` in the workdir (``pattern``: e.g. Slurm's ``%j``)."""
+    wd = job.workdir.absolute()
+    return directive_path(wd, f"{job.name}.{pattern}.out"), directive_path(wd, f"{job.name}.{pattern}.err")
+
+
+def optional(*lines: tuple[object, str]) -> list[str]:
+    """The directive lines whose value is set: ``optional((res.partition, f"-q {res.partition}"), ...)``."""
+    return [line for value, line in lines if value]
+
+
 def classify(table: dict[str, set[str]], state: str) -> str:
     """Map a scheduler's state word to one of granwall's ``STATES`` ('unknown' if not in ``table``)."""
     word = state.strip().split(" ")[0].rstrip("+").upper() if state.strip() else ""

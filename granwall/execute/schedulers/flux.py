@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 
 from granwall.execute.jobspec import Job, walltime_seconds
-from granwall.execute.schedulers.base import Scheduler, classify, directive_path, last_line, query
+from granwall.execute.schedulers.base import Scheduler, classify, last_line, optional, output_files, query
 
 #: ``flux jobs -o {status}`` words (its result once the job is inactive) mapped onto granwall's.
 _STATES = {
@@ -35,26 +35,22 @@ class Flux(Scheduler):
     launcher = "flux"  # 'flux run -n N' inside the batch job's own Flux instance
 
     def directives(self, job: Job, deps: list[str]) -> list[str]:
-        res, wd = job.resources, job.workdir.absolute()
+        res, (out, err) = job.resources, output_files(job, "{{id}}")
         minutes = math.ceil(walltime_seconds(res.walltime) / 60)
         lines = [
             f"--job-name={job.name}",
-            f"--output={directive_path(wd, job.name + '.{{id}}.out')}",
-            f"--error={directive_path(wd, job.name + '.{{id}}.err')}",
+            f"--output={out}",
+            f"--error={err}",
             f"-N {res.nodes}",
             f"-n {res.tasks}",
             f"-c {res.cpus_per_task}",
             f"-t {minutes}m",
         ]
-        if res.partition:
-            lines.append(f"-q {res.partition}")
-        if res.account:
-            lines.append(f"--setattr=system.bank={res.account}")
+        lines += optional((res.partition, f"-q {res.partition}"), (res.account, f"--setattr=system.bank={res.account}"))
         lines += [f"--dependency=afterok:{d}" for d in deps]
-        out = ["# flux: " + line for line in lines]
-        if res.memory:  # after the directives: RFC 36 wants them in one block
-            out.append(f"# memory {res.memory}: not requested (Flux core does not schedule memory)")
-        return out
+        # the memory note after the directives: RFC 36 wants them in one block
+        return ["# flux: " + line for line in lines] + optional(
+            (res.memory, f"# memory {res.memory}: not requested (Flux core does not schedule memory)"))
 
     def submit_argv(self, script: Path) -> tuple[list[str], str | None]:
         return ["flux", "batch", str(script)], None

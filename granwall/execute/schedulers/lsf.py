@@ -7,7 +7,7 @@ import re
 from pathlib import Path
 
 from granwall.execute.jobspec import Job, parse_memory, walltime_seconds
-from granwall.execute.schedulers.base import Scheduler, classify, directive_path, query
+from granwall.execute.schedulers.base import Scheduler, classify, optional, output_files, query
 
 _STATES = {
     "pending": {"PEND", "PSUSP", "WAIT"},
@@ -17,12 +17,6 @@ _STATES = {
 }
 
 
-def _walltime(walltime: str) -> str:
-    """LSF ``-W`` takes ``H:MM``: round seconds up to the next minute."""
-    minutes = math.ceil(walltime_seconds(walltime) / 60)
-    return f"{minutes // 60}:{minutes % 60:02d}"
-
-
 class LSF(Scheduler):
     name = "lsf"
     job_id_env = "LSB_JOBID"
@@ -30,22 +24,18 @@ class LSF(Scheduler):
 
     def directives(self, job: Job, deps: list[str]) -> list[str]:
         """``#BSUB`` lines (memory with units needs LSF >= 9.1)."""
-        res, wd = job.resources, job.workdir.absolute()
+        res, (out, err) = job.resources, output_files(job, "%J")
+        minutes = math.ceil(walltime_seconds(res.walltime) / 60)
         lines = [
             f"-J {job.name}",
-            f"-o {directive_path(wd, job.name + '.%J.out')}",
-            f"-e {directive_path(wd, job.name + '.%J.err')}",
+            f"-o {out}",
+            f"-e {err}",
             f"-n {res.tasks}",
-            f"-W {_walltime(res.walltime)}",
+            f"-W {minutes // 60}:{minutes % 60:02d}",  # H:MM, seconds rounded up to the next minute
         ]
-        if res.nodes > 1:
-            lines.append(f'-R "span[ptile={res.tasks_per_node}]"')
-        if res.cpus_per_task > 1:
-            lines.append(f'-R "affinity[core({res.cpus_per_task})]"')
-        if res.partition:
-            lines.append(f"-q {res.partition}")
-        if res.account:
-            lines.append(f"-P {res.account}")
+        lines += optional((res.nodes > 1, f'-R "span[ptile={res.tasks_per_node}]"'),
+                          (res.cpus_per_task > 1, f'-R "affinity[core({res.cpus_per_task})]"'),
+                          (res.partition, f"-q {res.partition}"), (res.account, f"-P {res.account}"))
         if res.memory:
             amount, unit = parse_memory(res.memory)
             lines += [f"-M {amount}{unit}B", f'-R "rusage[mem={amount}{unit}B]"']

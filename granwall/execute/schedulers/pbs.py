@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from granwall.execute.jobspec import Job, parse_memory, walltime_seconds
-from granwall.execute.schedulers.base import Scheduler, classify, directive_path, last_line, query
+from granwall.execute.schedulers.base import Scheduler, classify, last_line, optional, output_files, query
 
 _STATES = {"pending": {"Q", "H", "W", "T", "M"}, "running": {"R", "E", "S", "U", "B"}}
 
@@ -23,7 +23,7 @@ class PBS(Scheduler):
     launcher = "mpiexec"  # the cluster's, from its MPI module
 
     def directives(self, job: Job, deps: list[str]) -> list[str]:
-        res, wd = job.resources, job.workdir.absolute()
+        res, (out, err) = job.resources, output_files(job, "pbs")
         pbs_name = job.name.replace("+", "p")  # PBS names: alphanumeric, '_', '.', '-'
         pbs_name = pbs_name if pbs_name[0].isalpha() else "j" + pbs_name  # and an alphabetic start
         chunk = (
@@ -37,15 +37,12 @@ class PBS(Scheduler):
             chunk += f":mem={amount}{unit.lower()}b"
         lines = [
             f"-N {pbs_name}",
-            f"-o {directive_path(wd, job.name + '.pbs.out')}",
-            f"-e {directive_path(wd, job.name + '.pbs.err')}",
+            f"-o {out}",
+            f"-e {err}",
             f"-l {chunk}",
             f"-l walltime={_walltime(res.walltime)}",
         ]
-        if res.partition:
-            lines.append(f"-q {res.partition}")
-        if res.account:
-            lines.append(f"-A {res.account}")
+        lines += optional((res.partition, f"-q {res.partition}"), (res.account, f"-A {res.account}"))
         if deps:
             lines.append("-W depend=afterok:" + ":".join(deps))
         return ["#PBS " + line for line in lines]

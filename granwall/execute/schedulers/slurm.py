@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from granwall.execute.jobspec import Job, parse_memory
-from granwall.execute.schedulers.base import Scheduler, classify, directive_path, last_line, query
+from granwall.execute.schedulers.base import Scheduler, classify, last_line, optional, output_files, query
 
 _STATES = {
     "pending": {"PENDING", "REQUEUED", "REQUEUE_HOLD", "REQUEUE_FED", "RESV_DEL_HOLD", "CONFIGURING"},
@@ -25,20 +25,17 @@ class Slurm(Scheduler):
     launcher = "srun"  # srun places the ranks Slurm allocated
 
     def directives(self, job: Job, deps: list[str]) -> list[str]:
-        res, wd = job.resources, job.workdir.absolute()
+        res, (out, err) = job.resources, output_files(job, "%j")
         lines = [
             f"--job-name={job.name}",
-            f"--output={directive_path(wd, job.name + '.%j.out')}",
-            f"--error={directive_path(wd, job.name + '.%j.err')}",
+            f"--output={out}",
+            f"--error={err}",
             f"--nodes={res.nodes}",
             f"--ntasks={res.tasks}",
             f"--cpus-per-task={res.cpus_per_task}",
             f"--time={res.walltime}",
         ]
-        if res.partition:
-            lines.append(f"--partition={res.partition}")
-        if res.account:
-            lines.append(f"--account={res.account}")
+        lines += optional((res.partition, f"--partition={res.partition}"), (res.account, f"--account={res.account}"))
         if res.memory:
             amount, unit = parse_memory(res.memory)
             lines.append(f"--mem={amount}{unit}")
