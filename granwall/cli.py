@@ -13,7 +13,9 @@ from rich.markup import escape
 from granwall import __version__
 from granwall.model.campaign import CampaignError, load
 from granwall.execute.runner import RunError
+from granwall.execute.schedulers import SCHEDULERS
 from granwall.runfolder import RunFolderError
+from granwall.runfolder import files
 
 console = Console(stderr=True)
 
@@ -40,10 +42,10 @@ def check_outdir(path: Path, create: bool = True) -> Path:
     """``path`` as a folder granwall can write in (made if ``create``); else one line and exit 2."""
     path = Path(path)
     real = path.resolve()  # through any symlink
-    run = next((p for p in [real, *real.parents] if (p / "manifest.json").is_file()), None)
+    run = next((p for p in [real, *real.parents] if (p / files.MANIFEST).is_file()), None)
     if run is not None:
         _fail(f"{path}: cannot be the output folder: {'it is' if run == real else 'it lies inside'} the run "
-              f"folder {run} (it holds manifest.json); choose another -o")
+              f"folder {run} (it holds {files.MANIFEST}); choose another -o")
     try:
         existing = next((p for p in [path, *path.parents] if p.exists()), Path.cwd())
         if not existing.is_dir():
@@ -280,7 +282,7 @@ def analyze(outdir, output, jobs, pdf):
     from granwall.report.build import analyze as run_analysis
 
     outdir = _existing_folder(outdir)
-    check_outdir(Path(output) if output else outdir / "analysis", create=False)
+    check_outdir(Path(output) if output else outdir / files.ANALYSIS, create=False)
     try:
         folder = run_analysis(Path(outdir), Path(output) if output else None, jobs=jobs, pdf=pdf)
     except RunFolderError as exc:
@@ -346,7 +348,7 @@ def _profile(path: str | None) -> dict:
 @main.command()
 @click.argument("campaign", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", type=click.Path(file_okay=False), help="output folder [runs/<name>]")
-@click.option("--scheduler", type=click.Choice(["slurm", "pbs", "lsf", "local"]), required=True)
+@click.option("--scheduler", type=click.Choice(SCHEDULERS), required=True)
 @click.option("--dry-run", is_flag=True, help="print the job scripts, submit nothing")
 @click.option("--profile", type=click.Path(dir_okay=False, exists=True),
               help="YAML file of resources (the keys below, and 'setup': a list of shell lines such as "
@@ -359,7 +361,7 @@ def _profile(path: str | None) -> dict:
 @click.option("--account", default=None, help="account to charge")
 @click.option("--memory", default=None, help="memory per node, e.g. 4G [granwall's estimate for the run x 1.5]")
 @click.option("--launcher", default=None, help="MPI launcher inside the job for more than one rank [srun under "
-              "slurm, mpiexec under pbs and lsf, the wheel's mpirun for local]")
+              "slurm, flux run under flux, mpiexec under pbs and lsf, the wheel's mpirun for local]")
 @click.option("--lmp", "lmp_exe", default=None, help="a cluster's own LAMMPS executable [the wheel's lmp]")
 def submit(campaign, output, scheduler, dry_run, profile, **given):
     """Submit CAMPAIGN to a batch queue: the packing job first, motion jobs after it."""

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Callable, Literal
 
 from granwall.deck import render
-from granwall.execute import engine
+from granwall.execute import engines
 from granwall.execute.resume import resume_point, trim_series
 from granwall.execute import runner
 from granwall.execute.runner import RunError, RunInterrupted, execute
@@ -24,6 +24,7 @@ from granwall.model.budget import profile_estimate
 from granwall.runfolder import DamagedFile, Identity, Manifest, Outdir, RunFolder, RunFolderError, identity
 from granwall.runfolder.identity import from_parts
 from granwall.runfolder.integrity import input_problem
+from granwall.runfolder.files import PARAMS, SERIES, stage_file
 from granwall import __version__
 
 #: What to do with a finished run whose identity changed: refuse (default), rerun it, keep it.
@@ -39,25 +40,17 @@ class Outcome:
 
 
 def check_engine(campaign: Campaign) -> None:
-    """Refuse a scene the installed LAMMPS cannot run as asked (before anything is written)."""
-    if any(getattr(r.scene, "engine", "lammps") == "liggghts" for r in campaign.runs):
-        from granwall.execute import liggghts_engine
-
-        usable, why = liggghts_engine.available()
-        if not usable:
-            raise CampaignError(f"engine = 'liggghts': {why}")
-    if any(r.scene.container.backend == "zcylinder" for r in campaign.runs) and not engine.info()["has_zcylinder"]:
-        raise CampaignError(f"container.wall_backend = 'zcylinder': LAMMPS {engine.info()['version']} has no "
-                            "zcylinder wall style; use 'region' (or 'auto')")
+    """Refuse a scene the installed engine cannot run as asked (before anything is written)."""
+    for name in dict.fromkeys(r.scene.engine for r in campaign.runs):
+        why = engines.get(name).problem([r.scene for r in campaign.runs if r.scene.engine == name])
+        if why:
+            raise CampaignError(why)
 
 
 def engine_version(scene) -> str:
-    """The version of the engine ``scene``'s decks run on: the LAMMPS module's, or LIGGGHTS' ("liggghts 3.8.0")."""
-    if getattr(scene, "engine", "lammps") == "liggghts":
-        from granwall.execute import liggghts_engine
-
-        return f"liggghts {liggghts_engine.info()['version_number']}"
-    return str(engine.info()["version"])
+    """The version of the engine ``scene``'s decks run on, as the run's identity holds it: the
+    LAMMPS module's, or LIGGGHTS' ("liggghts 3.8.0")."""
+    return engines.get(scene.engine).identity_version()
 
 
 def render_run(run: StatePoint, kind: str, packing: Identity | None = None,
@@ -80,7 +73,7 @@ def run_scene(run: StatePoint, kind: str, outdir: Path | None = None):
     checkpoint cadence it was made with."""
     folder = run.packing_folder if kind == "packing" else run.folder
     scene = run.packing_scene if kind == "packing" else run.scene
-    if kind == "packing" and outdir is not None and (outdir / folder / "params.json").exists():
+    if kind == "packing" and outdir is not None and (outdir / folder / PARAMS).exists():
         made = (RunFolder(outdir / folder).raw_params().get("observe") or {}).get("checkpoint_every")
         if made is not None:
             scene = scene.model_copy(update={"observe": scene.observe.model_copy(update={"checkpoint_every": made})})
@@ -188,7 +181,7 @@ def resume_deck(folder: RunFolder, m: Manifest, point: dict) -> str:
     deck = render.render_deck(scene, m.kind, {"name": m.name, "hash": m.state_point}, restart=restart, resume=point)
     folder.file(deck.filename).write_text(deck.text)
     for stage in deck.stages:
-        trim_series(folder.file(f"{stage.label}.series.dat"), point["step"])
+        trim_series(folder.file(stage_file(stage.label, SERIES)), point["step"])
     return deck.filename
 
 
