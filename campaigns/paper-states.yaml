@@ -16,6 +16,9 @@
 #   +5e-4  over 1.6 d (3.2e3 tau) Fig. 3(b)
 #   +5e-4  over 5.7 d (1.14e4 tau) Figs. 9 and 10(d), +3.3 % in height (Sec. III); ~2 core-hours
 #
+# Run on 21 Dec 2026 (REPRODUCTION.md 5.4): all but the 5.7 d move; -1e-2 d/tau failed after 6.3 d (LAMMPS lost a
+# grain pushed through the base: the downward wall jams the Hookean pile, overlaps 0.48 d).
+#
 # Profiles every 2.07 tau (5,000 steps), 20 samples each: a 1e3 tau move gives ~480 profiles.
 #   granwall run campaigns/paper-states.yaml              (interrupted: the same with --resume)
 #   granwall analyze runs/paper-states -o results/paper-states
