@@ -243,7 +243,8 @@ def render_deck(scene: Scene, kind: str, run: dict, restart: str | None = None,
         return Deck(kind, deck["filename"], text, plans, restart)
     first = plans[0]
     moving = first.kind == "move_wall" and first.resume and not first.skip_run
-    wall = wall_context(scene, kind) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
+    wall = wall_context(scene, kind) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0,
+                                        "moving": kind == "motion"}
     values = "c_slab_count c_slab_szz" + (" c_slab_wall_fz" if wall["contacts"] else "")
     wall_columns = "".join(f" f_side_wall[{i}]" for i in range(1, 8)) if wall["contacts"] else ""
     contact = {"pair_style": styles.pair_style(scene.contact), "description": styles.pair_description(scene.contact)}
