@@ -588,9 +588,11 @@ def lmp_binary() -> Path:
     return Path(importlib.util.find_spec("lammps").submodule_search_locations[0]) / "lmp"
 
 
-def instructions(deck: Path) -> dict[str, dict]:
+def instructions(deck: Path, functions: dict[str, str] | None = None) -> dict[str, dict]:
     """Per stage: instructions executed in LAMMPS' run loops (callgrind, collecting inside
-    Verlet::run only, one profile per run command) and per FUNCTIONS entry (inclusive)."""
+    Verlet::run only, one profile per run command) and per ``functions`` entry (inclusive; default
+    FUNCTIONS: name -> the callgrind name's start)."""
+    functions = FUNCTIONS if functions is None else functions
     out_file = deck.with_suffix(".cg")
     for old in deck.parent.glob(out_file.name + "*"):
         old.unlink()
@@ -616,13 +618,13 @@ def instructions(deck: Path) -> dict[str, dict]:
             continue
         text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(dump)],
                               capture_output=True, text=True, check=True).stdout
-        row = result.setdefault(stage, {"ir": 0} | {k: 0 for k in FUNCTIONS})
+        row = result.setdefault(stage, {"ir": 0} | {k: 0 for k in functions})
         row["ir"] += int(re.search(r"^summary:\s*(\d+)", dump.read_text(), re.M).group(1))
         for line in text.splitlines():
             m = re.match(r"\s*([\d,]+) \(\s*[\d.]+%\)\s+\S*?LAMMPS_NS::(\S+)", line)
             if not m:
                 continue
-            for key, name in FUNCTIONS.items():
+            for key, name in functions.items():
                 if m.group(2).startswith(name) and "'" not in m.group(2):
                     row[key] += int(m.group(1).replace(",", ""))
         dump.unlink()
