@@ -184,7 +184,7 @@ def prepare(folder: Path, settled: Path | None) -> tuple[Path, Path]:
 def count(path: Path) -> dict[str, dict]:
     """Per stage (a fill window named by its deck): instructions and FUNCTIONS' counts."""
     rows = overhead.instructions(path, FUNCTIONS)
-    label = path.stem if path.stem.startswith("fill") else None
+    label = path.stem.split("-")[0] if path.stem.startswith("fill") else None  # an ablation: fill_mid-no_floor
     return {(label or st): row for st, row in rows.items()}
 
 
@@ -228,7 +228,10 @@ def instructions_report(r: dict) -> str:
         cells = [f"{r[k][s].get(key, 0):,.0f}" for s in stages for k in ("old", "new")]
         out.append(f"| {'whole step' if key == 'ir' else key} | " + " | ".join(cells) + " |")
     if r["ablations"]:
-        out += ["", "Ablations of the new decks: instructions per step saved by taking the piece off (share of the step)",
+        out += ["", "Ablations of the new decks: instructions per step saved by taking the piece off (share of the step);",
+                "without the side wall, gravity or integration the grains move otherwise, so those rows measure",
+                "another trajectory (read the inclusive counts above for their own cost); a fill window's pour",
+                "inserts a batch on its first step, which the real pour does once every ~56,000 steps",
                 "", "| piece | " + " | ".join(stages) + " |", "|---|" + "---|" * len(stages)]
         labels = sorted({k for v in r["ablations"].values() for k in v}, key=lambda k: list(r["ablations"].get(
             "settle", {})).index(k) if k in r["ablations"].get("settle", {}) else 99)
