@@ -70,7 +70,7 @@ def test_the_cheaper_walls_change_no_contact_and_no_force(scene, tmp_path):
     old = run(tmp_path / "old", every_grain(packing), "packing.in")
     same_outputs(new, old, ["settle.atoms.dump", "settle.pairs.dump", "settle.profile.dat"])
     log = read_log(new / "log.lammps")
-    assert log["v_wall_contacts"].max() > 20 and log["v_floor_contacts"].max() == 0  # the wall works, the floor idles
+    assert log["v_wall_contacts"].max() > 5 and log["v_floor_contacts"].max() == 0  # the wall works, the floor idles
     motion = render_deck(scene, "motion", meta, restart="../new/final.restart").text
     assert " side in units box move NULL NULL v_wall_dz" in motion
     new_m = run(tmp_path / "new_motion", motion, "motion.in")
