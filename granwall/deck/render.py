@@ -228,7 +228,8 @@ def lammps_text(scene: Scene, run: dict, deck: dict, geo: dict, env: jinja2.Envi
     restart, intervals, file names) is ``deck`` and whose geometry is ``geo``."""
     first = deck["stages"][0]
     moving = first.kind == "move_wall" and first.resume and not first.skip_run
-    wall = wall_context(scene, deck["kind"]) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0}
+    wall = wall_context(scene, deck["kind"]) | {"z0": first.wall_z0, "shear": first.spec.wall_velocity if moving else 0.0,
+                                                "moving": deck["kind"] == "motion"}
     values = "c_slab_count c_slab_szz" + (" c_slab_wall_fz" if wall["contacts"] else "")
     wall_columns = "".join(f" f_side_wall[{i}]" for i in range(1, 8)) if wall["contacts"] else ""
     contact = {"pair_style": styles.pair_style(scene.contact), "description": styles.pair_description(scene.contact)}
