@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -369,10 +370,24 @@ def submit(campaign, output, scheduler, dry_run, profile, **given):
 
     camp = _load(campaign)
     resources = _profile(profile) | {k: v for k, v in given.items() if v is not None}
+    _check_job_lmp(resources.get("lmp_exe"), bool(resources.get("setup")))
     try:
         submit_campaign(camp, _outdir(camp, output, create=not dry_run), scheduler, dry_run, console=console, **resources)
     except (CampaignError, RuntimeError, ValueError) as exc:
         _fail(exc)
+
+
+def _check_job_lmp(lmp: str | None, has_setup: bool) -> None:
+    """The jobs' LAMMPS executable, checked before anything is written (a dry run too): a path must
+    be an executable file here (the cluster's file system); a bare name must be on PATH unless the
+    profile's setup lines (``module load ...``) may provide it in the job, which is then said."""
+    if lmp is None:
+        return
+    if os.sep in lmp or not has_setup:
+        resolve_lmp(lmp)
+    elif not shutil.which(lmp):
+        console.print(f"note: --lmp {escape(lmp)} is not on PATH here; the jobs' setup lines must provide it",
+                      highlight=False)
 
 
 @main.group()

@@ -87,13 +87,20 @@ def test_campaign_through_a_real_slurm(slurm, campaign_file, tmp_path):
 
 
 def test_resources_from_a_profile_with_command_line_overrides(campaign_file, tmp_path):
+    lmp = tmp_path / "opt" / "lammps" / "bin" / "lmp"   # the cluster's own LAMMPS: an executable file
+    lmp.parent.mkdir(parents=True)
+    lmp.write_text("#!/bin/sh\n")
+    lmp.chmod(0o755)
     profile = tmp_path / "cluster.yaml"
     profile.write_text(yaml.safe_dump({"partition": "long", "account": "granular", "walltime": "2-00:00:00",
-                                       "tasks": 4, "launcher": "srun", "lmp_exe": "/opt/lammps/bin/lmp"}))
+                                       "tasks": 4, "launcher": "srun", "lmp_exe": str(lmp)}))
     text = granwall("submit", campaign_file, "-o", tmp_path / "out", "--scheduler", "pbs", "--dry-run",
                     "--profile", profile, "--tasks", "8").stdout
     assert "#PBS -A granular" in text and "#PBS -q long" in text and "48:00:00" in text
-    assert "--mpi 8" in text and "--launcher srun" in text and "/opt/lammps/bin/lmp" in text
+    assert "--mpi 8" in text and "--launcher srun" in text and str(lmp) in text
+    missing = granwall("submit", campaign_file, "--scheduler", "slurm", "--dry-run", "--lmp", "/opt/nowhere/lmp",
+                       check=False)   # checked even in a dry run, before anything is written
+    assert missing.returncode == 2 and "--lmp /opt/nowhere/lmp: does not exist" in missing.stderr
     bad = tmp_path / "bad.yaml"
     bad.write_text("queue: x\n")
     proc = granwall("submit", campaign_file, "--scheduler", "slurm", "--dry-run", "--profile", bad, check=False)
