@@ -231,9 +231,28 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume, stale, force_outdir, 
                   f"{len(outcome.failed)} failed", highlight=False)
     for name, reason in outcome.failed.items():
         console.print(f"[bold red]failed[/] {escape(name)}: {escape(reason)}", highlight=False, soft_wrap=True)
+    for line in _done_notes(outdir, outcome.done):
+        console.print(line, highlight=False, soft_wrap=True)
     if outcome.interrupted:
         _interrupted(outcome.interrupted)
     sys.exit(1 if outcome.failed else 0)
+
+
+def _done_notes(outdir: Path, names: list[str]) -> list[str]:
+    """A line for each run just done whose stages stopped at their time cap, or whose states are flagged:
+    'done' alone would hide that its numbers are not results (granwall status, the report's Flags)."""
+    from granwall.runfolder import RunFolder
+
+    lines = []
+    for name in names:
+        manifest = RunFolder(outdir / name).manifest()
+        notes = ["not quiescent at cap: " + ", ".join(manifest.not_quiescent)] if manifest.not_quiescent else []
+        if manifest.flags:
+            notes.append(f"{len(manifest.flags)} flagged state(s): {manifest.flags[0]}"
+                         + (" ..." if len(manifest.flags) > 1 else ""))
+        if notes:
+            lines.append(f"[yellow]note[/] {escape(name)}: {escape('; '.join(notes))} (granwall status {escape(str(outdir))})")
+    return lines
 
 
 @main.command("exec")

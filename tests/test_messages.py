@@ -77,3 +77,21 @@ def test_check_names_the_kn_that_ends_its_soft_contact_warning():
     kn = float(re.search(r"set contact.kn >= (\S+) mg/d\^2", warning).group(1))
     stiffer = campaign.from_dict(raw | {"contact": {"model": "hertz", "kn": kn * 1.01}}).runs[0].scene
     assert not any("soft" in w for w in plan.warnings(stiffer))
+
+
+def test_run_says_which_done_runs_stopped_at_a_cap_or_are_flagged(tmp_path):
+    """'4 done, 0 failed' alone hid the Hertz campaign's capped stages (issue 21): each such run gets a line."""
+    from granwall.cli import _done_notes
+
+    ident = {"key": "k", "params": "p", "deck": "d", "granwall": "g", "lammps": "e"}
+    runs = {"capped": dict(not_quiescent=["settle"], flags=["settle: largest overlap 0.03 d > 0.01 d"],
+                           stages=[_stage(label="settle", ke_pp=2e-7, threshold=1e-8, verdict="moving",
+                                          quiescent=False)]),
+            "fine": dict(stages=[_stage(ke_pp=1e-9, threshold=1e-8, verdict="quiescent", quiescent=True)])}
+    for name, extra in runs.items():
+        (tmp_path / name).mkdir()
+        m = Manifest(name=name, state_point="s", identity=ident, kind="motion", deck="motion.in", timestep=1e-4,
+                     particles=10, **extra)
+        (tmp_path / name / "manifest.json").write_text(m.model_dump_json())
+    lines = _done_notes(tmp_path, ["capped", "fine"])
+    assert len(lines) == 1 and "capped: not quiescent at cap: settle; 1 flagged state(s)" in lines[0]
