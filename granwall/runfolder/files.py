@@ -7,8 +7,10 @@ templates get the names the LAMMPS / LIGGGHTS decks write through :func:`deck_na
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 MANIFEST = "manifest.json"
@@ -101,3 +103,15 @@ def read_json(path: Path) -> dict | None:
     if not isinstance(data, dict):
         raise DamagedFile(path, f"holds a {type(data).__name__}, not a mapping")
     return data
+
+
+@contextmanager
+def exclusive(folder: Path):
+    """Hold ``folder``'s LOCK file exclusively (flock, released when the process ends) for the
+    ``with`` block; RunFolderError at once when another granwall process holds it."""
+    with open(Path(folder) / LOCK, "w") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RunFolderError(f"{folder} is in use by another granwall process (lock {LOCK})") from None
+        yield

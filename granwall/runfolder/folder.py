@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import fcntl
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -137,12 +136,7 @@ class RunFolder:
     def lock(self):
         """Hold this folder's exclusive lock (granwall run, exec and batch jobs all take it)."""
         self.path.mkdir(parents=True, exist_ok=True)
-        with open(self.file(files.LOCK), "w") as fh:
-            try:
-                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise RunFolderError(f"{self.path} is in use by another granwall process "
-                                     f"(lock {files.LOCK})") from None
+        with files.exclusive(self.path):
             yield self
 
     # ---- logs, checkpoints, outputs ------------------------------------------------------

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import fcntl
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -82,9 +81,5 @@ class Outdir:
     def lock(self):
         """Hold the outdir's lock for as long as one granwall process works in it."""
         self.check(create=True)
-        with open(self.path / files.LOCK, "w") as fh:
-            try:
-                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise RunFolderError(f"{self.path} is in use by another granwall process (lock {files.LOCK})") from None
+        with files.exclusive(self.path):
             yield self
