@@ -10,7 +10,7 @@
 #   bash results/regenerate.sh layered    # only the campaigns named (the claims table is always rewritten)
 #
 # What each costs on the 2-core development machine (from each campaign file's header; REPRODUCTION.md
-# sections 5.1-5.3; `granwall check campaigns/<name>.yaml` estimates it on yours):
+# sections 5.1-5.4; `granwall check campaigns/<name>.yaml` estimates it on yours):
 #   paper-small        R = 5 d, 7,500 grains: 2 packings, 12 moves: ~3.7 core-hours, ~1 h 50 min with -j 2
 #   paper-small-stop   3 pours and 16 moves with and without a gradual stop: measured 46 min with -j 2 for the
 #                      first nine runs, the second round ~45 min more for 1e-2 over 5 d and ~5 min per 0.1 x 1.6 d
@@ -21,6 +21,8 @@
 #                      at most ~3 h; section 5.3)
 #   radius             7 packings, R = 3-7 d, 23 min with -j 2 (run only: the radius study reads its folders)
 #   claim8-r5          paper-small's packing and 2 moves again for their atom dumps, ~12 min (run only)
+#   paper-states       R = 3 d, 1,350 grains: the paper's velocities for its durations (section 5.4), ~25-35 min
+#                      per 1e3 tau on a loaded machine; +5e-4 over 1.6 d ~65 min, over 5.7 d ~2 core-hours
 #   then the radius study (results/radius: radius.csv, claim8.csv, radius_trend.*), seconds, once radius,
 #   paper-r10 and claim8-r5 have run.
 #
@@ -33,7 +35,7 @@ cd "$(dirname "$0")/.."
 granwall=${GRANWALL:-granwall}
 python=${PYTHON:-python}
 campaigns=("$@")
-[ ${#campaigns[@]} -gt 0 ] || campaigns=(paper-small paper-small-stop tangential layered paper-r10 radius claim8-r5)
+[ ${#campaigns[@]} -gt 0 ] || campaigns=(paper-small paper-small-stop tangential layered paper-r10 radius claim8-r5 paper-states)
 # campaigns whose runs only feed a study (their own analysis is not committed)
 run_only=" radius claim8-r5 "
 
