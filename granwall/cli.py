@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
 import sys
@@ -19,6 +20,20 @@ from granwall.runfolder import RunFolderError
 from granwall.runfolder import files
 
 console = Console(stderr=True)
+
+
+class _NoteHandler(logging.Handler):
+    """Prints the package's warnings (a resume that starts a run over, ...) as 'note' lines."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        console.print(f"[yellow]note[/] {escape(record.getMessage())}", highlight=False, soft_wrap=True)
+
+
+def _show_notes() -> None:
+    logger = logging.getLogger("granwall")
+    if not any(isinstance(h, _NoteHandler) for h in logger.handlers):
+        logger.addHandler(_NoteHandler())
+        logger.propagate = False
 
 
 def _fail(exc: Exception, code: int = 2):
@@ -135,9 +150,10 @@ def main():
 @main.command()
 @click.argument("campaign", type=click.Path(dir_okay=False))
 @click.option("-j", "--jobs", default=1, show_default=True, help="runs at once, for the wall-time estimate")
+@click.option("--ranks", "--mpi", "mpi", default=1, show_default=True, help="MPI ranks per run, for the estimate")
 @click.option("--no-calibrate", is_flag=True, help="estimate at granwall's constant throughput; measure nothing")
 @click.option("--recalibrate", is_flag=True, help="measure this machine's throughput again (ignore the cache)")
-def check(campaign, jobs, no_calibrate, recalibrate):
+def check(campaign, jobs, mpi, no_calibrate, recalibrate):
     """Validate CAMPAIGN and print its runs, contact time scales and estimated cost.
 
     The cost uses this machine's throughput: a few seconds of LAMMPS on a small dense packing,
@@ -148,7 +164,7 @@ def check(campaign, jobs, no_calibrate, recalibrate):
 
     camp = _load(campaign)
     rate = _throughput(not no_calibrate, recalibrate)
-    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs))
+    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs, mpi))
 
 
 def _throughput(calibrate: bool, refresh: bool = False, measure: bool = True):
@@ -214,10 +230,11 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume, stale, force_outdir, 
 
     camp = _load(campaign)
     rate = _throughput(True, measure=False)  # this machine's cached measurement, else the constant
-    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs))
+    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs, mpi * omp))
     if dry_run:
         return
     outdir = _outdir(camp, output)
+    _show_notes()
     try:
         with live_progress(console, expected_steps(camp)) as bar:
             outcome = run_campaign(camp, outdir, jobs=jobs, mpi=mpi, omp=omp, on_progress=bar.update,

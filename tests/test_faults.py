@@ -97,17 +97,25 @@ def started(finished, tmp_path: Path, checkpoints: int = 2, **popen):
 
 
 def paused_with_two_good_checkpoints(folder: Path, child: int) -> None:
-    """Stop LAMMPS (SIGSTOP) at a moment when both checkpoint files match their records."""
+    """Stop LAMMPS (SIGSTOP) at a moment when both checkpoint files match their records. While
+    the child is stopped its files cannot change, so granwall (still running) records a file
+    LAMMPS had just rewritten within ``SETTLED`` s: wait for that rather than let the child run
+    on, or a fast machine lets it finish the whole move first."""
     from granwall.runfolder.integrity import record
 
-    for _ in range(200):
-        os.kill(child, signal.SIGSTOP)
+    def both_recorded() -> bool:
         recs = manifest(folder)["checkpoints"]
-        if len(recs) == 2 and all(record(folder / n) == {"bytes": r["bytes"], "sha256": r["sha256"]}
-                                  for n, r in recs.items()):
-            return
+        return len(recs) == 2 and all(record(folder / n) == {"bytes": r["bytes"], "sha256": r["sha256"]}
+                                      for n, r in recs.items())
+
+    for _ in range(20):
+        os.kill(child, signal.SIGSTOP)
+        for _ in range(30):
+            if both_recorded():
+                return
+            time.sleep(0.1)
         os.kill(child, signal.SIGCONT)
-        time.sleep(0.3)
+        time.sleep(0.05)
     raise AssertionError("never two recorded checkpoints at once")
 
 
@@ -165,6 +173,9 @@ def test_a_killed_or_crashed_lammps_child_and_a_flipped_checkpoint_resume_from_t
     assert m["resumed_from"]["step"] == old["step"], m["resume_notes"]
     assert any(f"{newest} skipped: contents changed" in n for n in m["resume_notes"]), m["resume_notes"]
     assert not any("lies in the fill" in n or "starts over" in n for n in m["resume_notes"])
+    # said on the command line as it happens, not only in the manifest
+    assert f"{newest} skipped: contents changed" in done.stderr, done.stderr
+    assert f"resumes in move_wall from {older} at step {old['step']}" in done.stderr, done.stderr
     assert_same_analysis(finished[0], out, tmp_path)
 
 

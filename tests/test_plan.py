@@ -91,6 +91,16 @@ def test_describe_states_the_throughput_and_where_it_came_from():
     assert f"cost: ~{wall / 60:.3g} min of wall time with -j 2, at most {bound / 60:.3g} min" in text
 
 
+def test_the_estimate_counts_the_ranks_of_each_run():
+    camp = demo_like()
+    one, two = plan.campaign_seconds(camp, 2.5e6), plan.campaign_seconds(camp, 2.5e6, ranks=2)
+    assert two == pytest.approx(one / (2 * plan.RANK_EFFICIENCY))
+    bound = plan.campaign_seconds(camp, 2.5e6, typical=False, ranks=2)
+    assert bound == pytest.approx(plan.campaign_seconds(camp, 2.5e6, typical=False) / (2 * plan.PARALLEL_EFFICIENCY))
+    text = plan.describe(camp, 2.5e6, jobs=1, ranks=2)
+    assert f"cost: ~{two / 60:.3g} min of wall time with -j 1 --ranks 2 (each run 1.8x faster" in text
+
+
 def test_batch_walltime_uses_the_upper_bound_with_its_margin():
     scene = demo_like().runs[0].scene
     stages = scene.protocol

@@ -9,6 +9,7 @@ lock keeps two ``granwall run`` out of one outdir, and each run folder's own loc
 
 from __future__ import annotations
 
+import logging
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +27,10 @@ from granwall.runfolder.identity import from_parts
 from granwall.runfolder.integrity import input_problem
 from granwall.runfolder.files import PARAMS, SERIES, stage_file
 from granwall import __version__
+
+#: Where a run's resume decision goes at once (the command line prints it: an interrupted fill
+#: that starts over costs the user its whole pour, and the manifest alone would say so too late).
+log = logging.getLogger("granwall")
 
 #: What to do with a finished run whose identity changed: refuse (default), rerun it, keep it.
 StalePolicy = Literal["refuse", "rerun", "keep"]
@@ -194,6 +199,9 @@ def start(folder: RunFolder, mpi: int, omp: int, on_progress, resume: bool, **la
             return m
         folder.check_inputs(m)  # an edited params.json or deck is never run or resumed from
         point, notes = resume_point(folder, m.timestep) if resume and m.status != "pending" else (None, [])
+        for note in notes + ([f"resumes in {point['stage']} from {point['checkpoint']} at step {point['step']}"]
+                             if point else []):
+            log.warning("%s: %s", folder.name, note)
         if point is None:
             if m.status != "pending":
                 folder.set_aside()

@@ -123,14 +123,26 @@ def core_seconds(scene: Scene, stages, throughput: float = ATOM_STEPS_PER_SECOND
     return sum(stage_work(scene, s, typical) for s in stages) / throughput
 
 
+#: Efficiency per rank of a run on several ranks, for the expected wall time: 2 ranks gave
+#: 1.75-1.76x at 1,048 grains and 1.9x at 8,000 on a quiet 2-core machine (docs/performance.md).
+RANK_EFFICIENCY = 0.9
+
+
+def rank_speedup(ranks: int, typical: bool = True) -> float:
+    """How much faster one run goes on ``ranks`` MPI ranks than on one: measured RANK_EFFICIENCY
+    for the estimate, the batch job's conservative PARALLEL_EFFICIENCY for the bound."""
+    return 1.0 if ranks <= 1 else ranks * (RANK_EFFICIENCY if typical else PARALLEL_EFFICIENCY)
+
+
 def campaign_seconds(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, jobs: int = 1,
-                     typical: bool = True) -> float:
-    """Wall seconds of ``granwall run -j jobs`` with one core a run: the packings first, each
-    motion run once its packing is done, every run started on the first free core."""
+                     typical: bool = True, ranks: int = 1) -> float:
+    """Wall seconds of ``granwall run -j jobs --ranks ranks``: the packings first, each motion
+    run once its packing is done, every run started on the first free slot of ``ranks`` cores."""
+    speedup = rank_speedup(ranks, typical)
     packing_time = {}
     for key, run in campaign.packings().items():
         stages, _ = split_protocol(run.scene)
-        packing_time[run.packing_folder] = core_seconds(run.scene, stages, throughput, typical)
+        packing_time[run.packing_folder] = core_seconds(run.scene, stages, throughput, typical) / speedup
     free = [0.0] * max(1, jobs)
     done = {}
     for folder, seconds in packing_time.items():
@@ -141,7 +153,7 @@ def campaign_seconds(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECO
         _, motion = split_protocol(run.scene)
         if motion:
             start = max(heapq.heappop(free), done.get(run.packing_folder, 0.0))
-            heapq.heappush(free, start + core_seconds(run.scene, motion, throughput, typical))
+            heapq.heappush(free, start + core_seconds(run.scene, motion, throughput, typical) / speedup)
     return max(free)
 
 
@@ -227,9 +239,10 @@ def _duration(seconds: float) -> str:
 
 
 def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, source: str | None = None,
-             jobs: int = 1) -> str:
+             jobs: int = 1, ranks: int = 1) -> str:
     """A readable plan of ``campaign``; costs at ``throughput`` (dense-stage grain-steps per CPU
-    second), which ``source`` says where it came from, and its wall time with ``jobs`` runs at once."""
+    second), which ``source`` says where it came from, and its wall time with ``jobs`` runs at
+    once on ``ranks`` MPI ranks each."""
     lines = [f"campaign {campaign.name}: {len(campaign.runs)} run(s), {len(campaign.packings())} packing(s)"]
     scene = campaign.runs[0].scene
     for t in scene.contact_times():
@@ -250,11 +263,13 @@ def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, sour
             lines.append(f"  {run.folder}: {' -> '.join(s.stage for s in motion)}, "
                          f"~{_duration(core_seconds(run.scene, motion, throughput, typical=True))}, "
                          f"at most ~{_duration(core_seconds(run.scene, motion, throughput))}")
-    wall = campaign_seconds(campaign, throughput, jobs)
+    wall = campaign_seconds(campaign, throughput, jobs, ranks=ranks)
+    bound = campaign_seconds(campaign, throughput, jobs, typical=False, ranks=ranks)
     fractions = " / ".join(f"{100 * v:.0f} %" for v in QUIESCE_FRACTION.values())
-    lines.append(f"  cost: ~{wall / 60:.3g} min of wall time with -j {jobs}, at most "
-                 f"{campaign_seconds(campaign, throughput, jobs, typical=False) / 60:.3g} min (settle / relax at "
-                 f"{fractions} of their cap, at the cap for the bound)")
+    on_ranks = "" if ranks <= 1 else (f" --ranks {ranks} (each run {rank_speedup(ranks):.2g}x faster than on one "
+                                      f"rank, {rank_speedup(ranks, False):.2g}x for the bound)")
+    lines.append(f"  cost: ~{wall / 60:.3g} min of wall time with -j {jobs}{on_ranks}, at most "
+                 f"{bound / 60:.3g} min (settle / relax at {fractions} of their cap, at the cap for the bound)")
     lines.append(f"  throughput {throughput / 1e6:.3g} M atom-steps/s per core in a dense stage"
                  + (f" ({source})" if source else ""))
     return "\n".join(lines)
