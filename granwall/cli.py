@@ -230,7 +230,7 @@ def run(campaign, output, jobs, mpi, omp, dry_run, resume, stale, force_outdir, 
 
     camp = _load(campaign)
     rate = _throughput(True, measure=False)  # this machine's cached measurement, else the constant
-    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs, mpi * omp))
+    click.echo(describe(camp, rate.atom_steps_per_second, rate.source, jobs, mpi))
     if dry_run:
         return
     outdir = _outdir(camp, output)
@@ -406,24 +406,28 @@ def submit(campaign, output, scheduler, dry_run, profile, **given):
 
     camp = _load(campaign)
     resources = _profile(profile) | {k: v for k, v in given.items() if v is not None}
-    _check_job_lmp(resources.get("lmp_exe"), bool(resources.get("setup")))
+    if resources.get("lmp_exe"):
+        resources["lmp_exe"] = _check_job_lmp(resources["lmp_exe"], bool(resources.get("setup")))
     try:
         submit_campaign(camp, _outdir(camp, output, create=not dry_run), scheduler, dry_run, console=console, **resources)
     except (CampaignError, RuntimeError, ValueError) as exc:
         _fail(exc)
 
 
-def _check_job_lmp(lmp: str | None, has_setup: bool) -> None:
+def _check_job_lmp(lmp: str, has_setup: bool) -> str:
     """The jobs' LAMMPS executable, checked before anything is written (a dry run too): a path must
-    be an executable file here (the cluster's file system); a bare name must be on PATH unless the
-    profile's setup lines (``module load ...``) may provide it in the job, which is then said."""
-    if lmp is None:
-        return
-    if os.sep in lmp or not has_setup:
+    be an executable file here (the cluster's file system) and is passed on absolute (a job runs
+    in its run folder, where a relative path means something else); a bare name must be on PATH
+    unless the profile's setup lines (``module load ...``) may provide it in the job, which is then
+    said, and is passed on as it is, for the job's own PATH."""
+    if os.sep in lmp:
+        return resolve_lmp(lmp)
+    if not has_setup:
         resolve_lmp(lmp)
     elif not shutil.which(lmp):
         console.print(f"note: --lmp {escape(lmp)} is not on PATH here; the jobs' setup lines must provide it",
                       highlight=False)
+    return lmp
 
 
 @main.group()

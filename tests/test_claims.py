@@ -174,3 +174,11 @@ def test_the_end_of_the_drop_is_not_the_lowest_sample_of_the_flat_valley(tables)
     lowest = float(s.loc[s["sigma_base"].idxmin(), "travel"])
     done, _, _ = travel_drop_done(tables, run, "series")
     assert lowest > 0.3 and done == pytest.approx(float(s["travel"].iloc[0]))
+
+
+def test_every_part_of_every_claim_names_an_observable_that_exists():
+    from granwall.study.claims_data import CLAIMS
+    from granwall.study.claims_observe import OBSERVABLES
+
+    unknown = [(c.number, p.obs.name) for c in CLAIMS for p in c.parts if p.obs.name not in OBSERVABLES]
+    assert not unknown, unknown

@@ -5,6 +5,9 @@ over plotted data."""
 
 from __future__ import annotations
 
+import matplotlib
+import matplotlib.legend
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
@@ -149,3 +152,25 @@ def test_the_per_run_figures_keep_their_legends_off_the_data():
     curves = [dict(label=f"{s} end", z=Z, force_stress=janssen(9.0) * 78.5, force_balance=janssen(9.0) * 78.0)
               for s in ("move_wall", "relax", "settle")]
     assert figures.legend_problems(figures.balance_fig(curves, "a_long_run_name_v+0.01_dz5_stoptime1-0123456789", 2.0)) == []
+
+
+def test_a_campaign_named_packing_and_a_swept_contact_model_read_as_their_states():
+    runs = {"packing-0123456789": None, "packing-test_v+0.1_dz1_modelhertz-0123456789": 0.1,
+            "packing-test_v+0.1_dz1_modelhooke-abcdef0123": 0.1, "packing-test_v+0.01_dz1_modelhooke-abcdef0124": 0.01}
+    state = states.swept(runs)
+    assert state["packing-0123456789"] == "original packing"
+    # the motions are told apart by what differs among them: not 'original packing', and not Δz, which they share
+    assert state["packing-test_v+0.1_dz1_modelhertz-0123456789"] == "hertz"
+    assert state["packing-test_v+0.01_dz1_modelhooke-abcdef0124"] == "hooke"
+
+
+def test_more_wall_velocities_than_a_palette_get_distinct_colours_and_the_legend_says_what_it_leaves_out():
+    runs = {f"c_v+{v:g}_dz1-{i:010d}": v for i, v in enumerate(10.0 ** np.linspace(-5, -1, 14))}
+    styles = states.Styles(runs)
+    assert len({tuple(c) for c in styles.colours.values()}) == 14
+    fig, ax = plt.subplots()
+    states.place(ax, styles, "marker", flagged=False)
+    (legend,) = fig.findobj(matplotlib.legend.Legend)
+    texts = [t.get_text() for t in legend.get_texts()]
+    assert len(texts) == 10 and texts[-1] == "+5 more wall velocities (run names)", texts
+    plt.close(fig)

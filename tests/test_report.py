@@ -15,6 +15,7 @@ import re
 import shutil
 import subprocess
 from html.parser import HTMLParser
+import math
 from pathlib import Path
 
 import numpy as np
@@ -456,3 +457,10 @@ def test_titles_wrap_between_words_and_name_parts():
     assert wrap_title("short title", 20) == "short title"
     for line in wrap_title("the wall moves up at a speed of one tenth", 12).splitlines():
         assert len(line) <= 12 and not line.startswith(" ")
+
+
+def test_a_height_change_is_a_share_of_the_grains_column_above_the_frozen_base():
+    # a 44 d column on a 2 d base rising by 1 d: +2.27 %, not the +2.17 % of the surface's absolute z
+    assert report_paper.height_percent(47.0, 46.0, 2.0) == pytest.approx(100.0 / 44.0)
+    assert report_paper.height_percent(47.0, 46.0, 0.0) == pytest.approx(100.0 / 46.0)
+    assert math.isnan(report_paper.height_percent(float("nan"), 46.0, 2.0))

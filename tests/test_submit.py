@@ -25,9 +25,9 @@ CAMPAIGN = {
 }
 
 
-def granwall(*args, env=None, check=True) -> subprocess.CompletedProcess:
+def granwall(*args, env=None, check=True, cwd=None) -> subprocess.CompletedProcess:
     proc = subprocess.run([sys.executable, "-m", "granwall", *map(str, args)], capture_output=True, text=True,
-                          env=env)
+                          env=env, cwd=cwd)
     assert not check or proc.returncode == 0, f"granwall {' '.join(map(str, args))}: rc {proc.returncode}\n{proc.stderr}"
     return proc
 
@@ -98,6 +98,9 @@ def test_resources_from_a_profile_with_command_line_overrides(campaign_file, tmp
                     "--profile", profile, "--tasks", "8").stdout
     assert "#PBS -A granular" in text and "#PBS -q long" in text and "48:00:00" in text
     assert "--mpi 8" in text and "--launcher srun" in text and str(lmp) in text
+    relative = granwall("submit", campaign_file, "-o", tmp_path / "out", "--scheduler", "slurm", "--dry-run",
+                        "--lmp", "opt/lammps/bin/lmp", cwd=tmp_path).stdout   # a job runs in its run folder
+    assert f"--lmp {lmp}" in relative and "--lmp opt/" not in relative, relative
     missing = granwall("submit", campaign_file, "--scheduler", "slurm", "--dry-run", "--lmp", "/opt/nowhere/lmp",
                        check=False)   # checked even in a dry run, before anything is written
     assert missing.returncode == 2 and "--lmp /opt/nowhere/lmp: does not exist" in missing.stderr

@@ -120,6 +120,17 @@ def _percent(new, old) -> float:
     return math.nan if _isnan(new) or _isnan(old) or not old else 100.0 * (new - old) / old
 
 
+def height_percent(new, old, base: float) -> float:
+    """Per cent change of the pile's height above its frozen base, from surface heights ``new`` and
+    ``old`` (absolute z, d) over a base ``base`` d thick: the grains' own column, as the paper's."""
+    return math.nan if _isnan(new) or _isnan(old) else _percent(new - base, old - base)
+
+
+def base_thickness(prov: dict, run: str) -> float:
+    value = prov.get(run, {}).get("base_thickness", 0.0)
+    return 0.0 if _isnan(value) else float(value)
+
+
 def upward(frames: dict, flagged: dict) -> pd.DataFrame:
     """Saturation stress and pile height of every upward run: original, minimum during the movement
     (and the travel there), end of movement, after relaxation; the minimum scaled by rho g R."""
@@ -142,10 +153,11 @@ def upward(frames: dict, flagged: dict) -> pd.DataFrame:
                        drop=num(orig.get("sigma_base", math.nan) / low["sigma_base"], 3))
         row["sigma_end_move"] = marked(move.get("sigma_base"), (name, "move_wall"), flagged)
         row["sigma_relaxed"] = marked(relax.get("sigma_base"), (name, "relax"), flagged)
-        row["height_move"] = marked(_percent(move.get("pile_height"), orig.get("pile_height")), (name, "move_wall"),
-                                    flagged, 3)
-        row["height_relaxed"] = marked(_percent(relax.get("pile_height"), orig.get("pile_height")), (name, "relax"),
-                                       flagged, 3)
+        base = base_thickness(prov, name)
+        row["height_move"] = marked(height_percent(move.get("pile_height"), orig.get("pile_height"), base),
+                                    (name, "move_wall"), flagged, 3)
+        row["height_relaxed"] = marked(height_percent(relax.get("pile_height"), orig.get("pile_height"), base),
+                                       (name, "relax"), flagged, 3)
         out.append(row)
     return pd.DataFrame(out)
 
@@ -199,7 +211,7 @@ def _mark(text: str, key, flagged: dict) -> str:
 def downward(frames: dict, flagged: dict) -> pd.DataFrame:
     """Per downward run: sigma_zz in the bottom 3 d before, at the end of and after the move, the
     share of the rise kept, the stress above that band before and after, the height change."""
-    runs, heights = _indexed(frames), frames["heights"]
+    runs, heights, prov = _indexed(frames), frames["heights"], _prov(frames)
     out = []
     for name in ordered(runs, lambda v: v is not None and v < 0):
         okey, orig = _original(runs, heights, name)
@@ -214,8 +226,8 @@ def downward(frames: dict, flagged: dict) -> pd.DataFrame:
                         kept=marked(kept, (name, "relax"), flagged, 3),
                         sigma_above_orig=marked(orig.get("sigma_above"), okey, flagged),
                         sigma_above_relaxed=marked(relax.get("sigma_above"), (name, "relax"), flagged),
-                        height_relaxed=marked(_percent(relax.get("pile_height"), orig.get("pile_height")),
-                                              (name, "relax"), flagged, 3)))
+                        height_relaxed=marked(height_percent(relax.get("pile_height"), orig.get("pile_height"),
+                                                             base_thickness(prov, name)), (name, "relax"), flagged, 3)))
     return pd.DataFrame(out)
 
 

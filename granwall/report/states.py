@@ -36,8 +36,10 @@ def _is_velocity(token: str) -> bool:
 
 
 def readable(token: str) -> str:
-    """A swept field's token as a legend reads it: 'dz1.6' -> 'Δz = 1.6 d'."""
+    """A swept field's token as a legend reads it: 'dz1.6' -> 'Δz = 1.6 d', 'modelhertz' -> 'hertz'."""
     m = re.fullmatch(r"([A-Za-z]+?)([-+]?[0-9].*|default)", token)
+    if token.startswith("model") and len(token) > len("model"):
+        return FIELDS["model"].format(token[len("model"):])
     if not m or m.group(1) not in FIELDS:
         return token
     if m.group(1) == "stoptime" and m.group(2) == "0":
@@ -45,19 +47,24 @@ def readable(token: str) -> str:
     return FIELDS[m.group(1)].format(m.group(2))
 
 
-def swept(names: list[str]) -> dict[str, str]:
-    """Each run's state: the swept fields of its name that differ among ``names``, but v_s and the seed,
-    readable ('Δz = 1.6 d, dt = 0.0001 τ'); 'original packing' for a packing run, '' where none differ."""
-    split = {n: tokens(n) for n in names}
+def swept(runs: dict[str, float | None]) -> dict[str, str]:
+    """Each run's state: the swept fields of its name that differ among the motion runs of ``runs``
+    ({name: wall velocity, None or nan for a packing}), but v_s and the seed, readable ('Δz = 1.6 d,
+    dt = 0.0001 τ'); 'original packing' for a packing run, '' where none differ."""
+    split = {n: tokens(n) for n, v in runs.items() if v is not None and v == v}
     common = set.intersection(*(set(t) for t in split.values())) if split else set()
-    out = {}
+    out = {name: "original packing" for name in runs if name not in split}
     for name, parts in split.items():
-        if parts and parts[0].startswith("packing"):
-            out[name] = "original packing"
-            continue
         kept = [p for p in parts[1:] if p not in common and not _is_velocity(p) and not p.startswith("seed")]
         out[name] = ", ".join(readable(p) for p in kept)
     return out
+
+
+def palette(n: int) -> list:
+    """``n`` distinct colours: tab10's while they last, else evenly spaced along viridis."""
+    if n <= 10:
+        return list(matplotlib.colormaps["tab10"].colors[:n])
+    return [matplotlib.colormaps["viridis"](i / (n - 1)) for i in range(n)]
 
 
 def velocity_label(v) -> str:
@@ -69,10 +76,9 @@ class Styles:
     runs: {run name: wall velocity (None for a packing)}."""
 
     def __init__(self, runs: dict[str, float | None]):
-        self.state = swept(list(runs))
+        self.state = swept(runs)
         velocities = sorted({v for v in runs.values() if v is not None and v == v}, key=lambda v: (v < 0, abs(v)))
-        palette = matplotlib.colormaps["tab10"].colors
-        self.colours = {v: palette[i % len(palette)] for i, v in enumerate(velocities)}
+        self.colours = dict(zip(velocities, palette(len(velocities))))
         states = list(dict.fromkeys(s for s in self.state.values() if s != "original packing"))
         self.symbols = {s: i for i, s in enumerate(states)}
         self.runs = runs
@@ -131,8 +137,11 @@ def place(ax, styles: Styles, kind: str, flagged: bool, symbols_ax=None, max_ent
     """The colour legend right of ``ax`` (top) and the symbol legend right of ``symbols_ax`` (bottom of
     ``ax`` where None): never over the data, each of at most ``max_entries`` entries."""
     handles, labels = styles.colour_legend(kind)
-    first = ax.legend(handles[:max_entries], labels[:max_entries], fontsize=7, loc="upper left",
-                      bbox_to_anchor=(1.02, 1.0), frameon=False)
+    if len(handles) > max_entries:  # say what is left out rather than drop it silently
+        left = len(handles) - max_entries + 1
+        handles, labels = handles[:max_entries - 1] + [Line2D([], [], lw=0)], \
+            labels[:max_entries - 1] + [f"+{left} more wall velocities (run names)"]
+    first = ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     handles, labels = styles.symbol_legend(kind, flagged, max_entries)
     if not handles:
         return

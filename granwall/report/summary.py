@@ -67,8 +67,9 @@ def _original_height(runs: pd.DataFrame, heights: pd.DataFrame | None, name: str
 def _run_row(row: dict, setup: dict, z_orig: float, flagged: dict) -> dict:
     key = (row["run"], row.get("stage"))
     z0 = paper.marked(row.get("pile_height"), key, flagged)
-    if not paper._isnan(z_orig) and not paper._isnan(row.get("pile_height")):
-        z0 += f" ({100.0 * (row['pile_height'] - z_orig) / z_orig:+.2g} %)"
+    change = paper.height_percent(row.get("pile_height"), z_orig, paper.base_thickness({row["run"]: setup}, row["run"]))
+    if not paper._isnan(change):
+        z0 += f" ({change:+.2g} % of the pile above its base)"
     rho_g = fits.bulk_weight_density(row.get("packing_fraction", math.nan), setup.get("density", GRAIN_DENSITY))
     scaled = row.get("sigma_base", math.nan) / (rho_g * setup.get("radius", math.nan))
     sigma = paper.marked(row.get("sigma_base"), key, flagged)

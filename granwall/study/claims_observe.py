@@ -57,8 +57,12 @@ def ratio_to_original(t, run, stage, column):
 
 
 def height_change(t, run, stage):
-    value, _, table = ratio_to_original(t, run, stage, "pile_height")
-    return 100.0 * (value - 1.0), NAN, table
+    """Per cent change of the pile's height above its frozen base (the grains' own column, the
+    paper's height: pile_height is the absolute z of the surface) from the original packing."""
+    parent, label = _original(t, run)
+    now, orig = (_one(t.stage("heights", r, s), "pile_height") for r, s in ((run, _stage(stage)), (parent, label)))
+    base = float(t.meta.loc[run, "base_thickness"]) if "base_thickness" in t.meta else 0.0
+    return 100.0 * (now - orig) / (orig - base), NAN, "heights"
 
 
 def relax_change(t, run, stage):
@@ -202,8 +206,9 @@ OBSERVABLES = dict(col=col, rms_ratio=rms_ratio, flatness=flatness, ratio_to_ori
 def measure(t: Tables, obs, run: str, stage: str) -> tuple[float, float, str]:
     """(value, stderr, table) of ``obs`` at a run's state; nan where the tables lack what it reads (an
     analysis of a campaign without that table or column: a few runs, no series, no contacts)."""
+    observable = OBSERVABLES[obs.name]  # outside the try: a misspelt name is an error, not "not decided"
     try:
-        value, err, table = OBSERVABLES[obs.name](t, run, stage, *obs.args)
+        value, err, table = observable(t, run, stage, *obs.args)
     except (KeyError, IndexError, ZeroDivisionError):
         return NAN, NAN, ""
     value = float(value) if value is not None and np.isfinite(value) or value == math.inf else NAN

@@ -153,6 +153,7 @@ def _meta(frames: dict[str, pd.DataFrame]) -> pd.DataFrame:
                          wall_velocity=r.wall_velocity, travel=r.travel,
                          stop_time=0.0 if pd.isna(r.stop_time) else r.stop_time,
                          radius=p.get("radius", math.nan), particles=p.get("particles", math.nan),
+                         base_thickness=p.get("base_thickness", 0.0),
                          timestep=p.get("timestep", math.nan), seed=p.get("seed"), density=p.get("density", 6 / math.pi),
                          contact=contact_key(p, r.run in layered), protocol=re.sub(r"\s+", " ", str(p.get("protocol", ""))),
                          wall_seconds=p.get("wall_seconds", math.nan)))
