@@ -332,24 +332,6 @@ def test_the_report_opens_with_the_result(campaign):
     assert summary.iloc[0]["z0"].startswith(report_paper.num(pile))
 
 
-def test_a_caller_places_its_sections_after_the_result(campaign, tmp_path):
-    root, _ = campaign
-    seen = {}
-
-    def claims(frames):
-        seen.update(frames)
-        return [("h2", "Claims"), ("table", pd.DataFrame({"claim": [1], "verdict": ["holds"]}))]
-
-    folder = analyze(root, out=tmp_path / "analysis", sections=claims)
-    md = (folder / "report.md").read_text()
-    assert {"runs", "heights", "warnings", "provenance"} <= set(seen)  # the analysis' own tables
-    assert md.index("## Result") < md.index("## Claims") < md.index("## Flags")
-    assert md_table(md, "claim", "## Claims")["verdict"].tolist() == ["holds"]
-    index = json.loads((folder / "index.json").read_text())["fingerprint"]
-    assert ":sections:" in index and analyze(root, out=folder, sections=claims) == folder
-    assert json.loads((folder / "index.json").read_text())["fingerprint"] == index  # unchanged: not redone
-
-
 class _Tables(HTMLParser):
     """Every <table> of a page as rows of cell texts."""
 

@@ -11,7 +11,6 @@ Units: lengths d, times tau, forces mg, stresses mg/d^2.
 from __future__ import annotations
 
 import hashlib
-import inspect
 import json
 import math
 import multiprocessing as mp
@@ -28,8 +27,7 @@ from granwall.runfolder import RunFolderError
 CODE = [Path(__file__).resolve().parents[1] / "analysis", Path(__file__).resolve().parent]
 
 
-def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1, pdf: bool = False,
-            sections=None) -> Path:
+def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: int = 1, pdf: bool = False) -> Path:
     """Analyse every run under ``outdir``; write tables (CSV + Parquet), figures (PNG; PDF too with ``pdf``),
     report.md and report.html into ``out`` (default OUTDIR/analysis) and return that folder.
     Runs whose status is not "done" are listed in the runs table but not analysed. Unchanged
@@ -37,19 +35,15 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
     draw the figures.
 
     The report opens with the result: each run's headline numbers beside the paper's
-    (report.summary), then ``sections``, then the flags, the figures, the tables and the provenance
-    last. ``sections`` is the hook for what a caller above this layer adds there (the claims table
-    of granwall.study.claims: the report never imports study): either a list of report blocks
-    (report.render: ("h2", text), ("p", text), ("table", DataFrame), ...), or a callable
-    ``sections(frames) -> blocks`` called with this analysis' tables (name -> DataFrame, as written)
-    once they are computed, so that the claims can be judged on this very analysis. The blocks'
-    text, or the callable's name and module source, enters the fingerprint."""
+    (report.summary), then the flags, the figures, the tables and the provenance last. A layer
+    above adds its own section to the finished pages (granwall.study.claims_report.attach puts the
+    claims right after the result): the report never imports study."""
     outdir = Path(outdir)
     out = Path(out) if out is not None else outdir / ANALYSIS
     runs = {r.name: r for r in discover_runs(outdir) if r.path.resolve() != out.resolve()}
     if not runs:
         raise RunFolderError(f"{outdir}: no run folders to analyse (folders holding a manifest.json)")
-    stamp = fingerprint(runs.values()) + (":pdf" if pdf else "") + sections_stamp(sections)
+    stamp = fingerprint(runs.values()) + (":pdf" if pdf else "")
     if not force and _up_to_date(out, stamp):
         return out
     out.mkdir(parents=True, exist_ok=True)
@@ -73,24 +67,11 @@ def analyze(outdir: Path, out: Path | None = None, force: bool = False, jobs: in
         frames["warnings"] = warning_counts(runs, frames["warnings"])  # a count per distinct warning
         frames["replicates"] = replicates(frames["runs"], {n: r.params for n, r in runs.items()})
         files = [p for name, df in frames.items() for p in write_table(df, staging / name)]
-        extra = sections(frames) if callable(sections) else list(sections or [])
-        files += write_pages(frames, figs, staging, extra)
+        files += write_pages(frames, figs, staging)
         publish(staging, out, files + figs, stamp)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return out
-
-
-def sections_stamp(sections) -> str:
-    """The fingerprint's part for ``sections`` (see analyze): '' for none."""
-    if not sections:
-        return ""
-    if callable(sections):
-        source = inspect.getsourcefile(sections) or ""
-        text = getattr(sections, "__qualname__", repr(sections)) + (Path(source).read_text() if source else "")
-    else:
-        text = "".join(b[1].to_csv() if len(b) > 1 and hasattr(b[1], "to_csv") else repr(b) for b in sections)
-    return ":sections:" + hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def fingerprint(runs) -> str:

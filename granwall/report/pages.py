@@ -1,5 +1,5 @@
 """report.md and report.html of an analysis, in reading order: the result (each run's headline
-numbers beside the paper's, report.summary), the caller's sections (a claims table), the flags,
+numbers beside the paper's, report.summary; `granwall analyze` adds the claims after it), the flags,
 the paper's Figs. 1-10 with the paper's values beside granwall's and each figure's own conditions
 beside the paper's, the runs, fits, regions and other tables, the provenance, and what every table
 column means.
@@ -305,17 +305,16 @@ def table_file_blocks(frames: dict) -> list[tuple]:
     return out
 
 
-def blocks(frames: dict[str, pd.DataFrame], figs: list[Path], sections: list[tuple] = ()) -> list[tuple]:
+def blocks(frames: dict[str, pd.DataFrame], figs: list[Path]) -> list[tuple]:
     """The report's content as (kind, payload) blocks (report.render): the result first (each run
-    beside the paper, then ``sections``, then the flags), the figures, the tables, the provenance
-    last."""
+    beside the paper, then the flags), the figures, the tables, the provenance last."""
     runs = frames["runs"]
     flagged = paper.marks(frames.get("validity"))
     done = int((runs["status"] == "done").sum()) if len(runs) else 0
     out = [("h1", "granwall analysis: granular packings with moving side walls"),
            ("p", f"Reproduces {provenance.REFERENCE}. {len(runs)} runs, {done} done and analysed. Units: lengths d, "
                  "times τ, forces mg, stresses mg/d², energies mgd (d = m = g = 1).")]
-    out += summary_blocks(frames, flagged) + list(sections) + flag_blocks(frames, flagged)
+    out += summary_blocks(frames, flagged) + flag_blocks(frames, flagged)
     out += figure_blocks(frames, figs, flagged)
     out += [("h2", "Runs"), ("p", "Each run at its last stage end. Fits read 'value ± standard error'; paper_fit "
                                   "names the fit the paper uses for that state.")]
@@ -355,11 +354,9 @@ def _other_tables(frames: dict, flagged: dict) -> list[tuple]:
     return out
 
 
-def write_pages(frames: dict[str, pd.DataFrame], figs: list[Path], folder: Path,
-                sections: list[tuple] = ()) -> list[Path]:
-    """Write report.md and report.html into ``folder`` (figures already there); return their paths.
-    ``sections``: blocks placed right after the result table (report.build.analyze)."""
-    content = blocks(frames, figs, sections)
+def write_pages(frames: dict[str, pd.DataFrame], figs: list[Path], folder: Path) -> list[Path]:
+    """Write report.md and report.html into ``folder`` (figures already there); return their paths."""
+    content = blocks(frames, figs)
     md, htm = folder / "report.md", folder / "report.html"
     md.write_text(markdown(content))
     htm.write_text(page(content))

@@ -6,7 +6,8 @@ analysis has just written, as claims.md and claims.csv in the analysis folder an
 The report builder (granwall.report) sits below this layer and knows nothing of the claims: the
 section goes into the finished pages between ``<!-- claims:begin -->`` and ``<!-- claims:end -->``
 (replaced on every call, so a rerun leaves one section): in place of a ``<!-- claims -->`` hook where
-the page has one, else before the first section after "Summary", else before the first section.
+the page has one, else before the first section after the opening "Result" (or "Summary"), else
+before the first section.
 claims.md and claims.csv join the analysis' index.json, so an analysis that no longer writes them
 removes them.
 """
@@ -106,7 +107,9 @@ def attach(folder: Path, campaign: str) -> list[Path]:
     table.to_csv(csv, index=False)
     for page, section, heading in ((folder / "report.md", section_markdown(table), "\n## "),
                                    (folder / "report.html", section_html(table), "<h2>")):
-        if page.exists():
-            page.write_text(insert(page.read_text(), section, heading))
+        if page.exists():  # replaced whole, never half-written (a reader or a second analyze sees one page)
+            tmp = page.with_name(f".{page.name}-{os.getpid()}")
+            tmp.write_text(insert(page.read_text(), section, heading))
+            os.replace(tmp, page)
     _index(folder, [md.name, csv.name])
     return [md, csv]
