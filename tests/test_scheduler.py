@@ -361,6 +361,10 @@ def test_the_registry_is_what_the_cli_runner_and_launchers_read(monkeypatch):
     assert runner.command("motion.in", 2, 1, launcher="srun")[:4] == ["srun", "--mpi=pmi2", "-n", "2"]
     assert runner.command("motion.in", 2, 1, launcher="srun", lmp="/opt/lmp")[:3] == ["srun", "-n", "2"]
     assert runner.command("motion.in", 2, 1, launcher="mpiexec")[:3] == ["mpiexec", "-np", "2"]
+    # threads: each rank gets its cores from the scheduler's launcher too (else N x c threads share N cores)
+    assert runner.command("motion.in", 2, 4, launcher="srun")[:5] == ["srun", "--mpi=pmi2", "-n", "2",
+                                                                     "--cpus-per-task=4"]
+    assert runner.command("motion.in", 2, 4, launcher="flux")[:6] == ["flux", "run", "-n", "2", "-c", "4"]
     with pytest.raises(ValueError, match="choose one of slurm, pbs, lsf, flux, local"):
         schedulers.get("condor")
 

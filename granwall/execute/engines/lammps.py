@@ -41,7 +41,7 @@ class Lammps(Engine):
         if mpi <= 1:
             return exe
         launch = launcher or engine.mpirun_executable()
-        args = schedulers.launch_args(launch, mpi, wheel_mpich=lmp is None)  # srun, flux run
+        args = schedulers.launch_args(launch, mpi, wheel_mpich=lmp is None, threads=omp)  # srun, flux run
         return [launch, *(["-np", str(mpi)] if args is None else args), *exe]
 
     def env(self) -> dict[str, str]:

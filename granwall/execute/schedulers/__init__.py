@@ -39,12 +39,13 @@ def running_job() -> dict | None:
     return None
 
 
-def launch_args(launcher: str, ranks: int, wheel_mpich: bool) -> list[str] | None:
-    """What follows ``launcher`` to start ``ranks`` ranks when it is a scheduler's own launcher
-    (``srun``, ``flux``); None for any other (mpirun, mpiexec: the engine knows their flags)."""
+def launch_args(launcher: str, ranks: int, wheel_mpich: bool, threads: int = 1) -> list[str] | None:
+    """What follows ``launcher`` to start ``ranks`` ranks of ``threads`` OpenMP threads each when it
+    is a scheduler's own launcher (``srun``, ``flux``); None for any other (mpirun, mpiexec: the
+    engine knows their flags)."""
     name = os.path.basename(launcher)
     for scheduler in REGISTRY.values():
-        args = scheduler.launch_args(ranks, wheel_mpich) if scheduler.launcher == name else None
+        args = scheduler.launch_args(ranks, wheel_mpich, threads) if scheduler.launcher == name else None
         if args is not None:
             return args
     return None

@@ -130,10 +130,10 @@ class Scheduler:
         """The job's state as one of granwall's ``STATES``, from the scheduler's own commands."""
         raise NotImplementedError
 
-    def launch_args(self, ranks: int, wheel_mpich: bool) -> list[str] | None:
-        """Arguments after :attr:`launcher` that start ``ranks`` ranks when the launcher is the
-        scheduler's own (srun, flux; ``wheel_mpich``: the lammps wheel's MPICH runs them); None
-        for a cluster's mpiexec, whose flags the engine knows."""
+    def launch_args(self, ranks: int, wheel_mpich: bool, threads: int = 1) -> list[str] | None:
+        """Arguments after :attr:`launcher` that start ``ranks`` ranks of ``threads`` cores each
+        when the launcher is the scheduler's own (srun, flux; ``wheel_mpich``: the lammps wheel's
+        MPICH runs them); None for a cluster's mpiexec, whose flags the engine knows."""
         return None
 
     def running_job_id(self, environ) -> str | None:

@@ -66,8 +66,9 @@ class Flux(Scheduler):
         out = query(["flux", "jobs", "-n", "-o", "{status}", job_id], env | _ASCII)
         return classify(_STATES, out.splitlines()[0]) if out else "unknown"
 
-    def launch_args(self, ranks: int, wheel_mpich: bool) -> list[str]:
-        return ["run", "-n", str(ranks)]
+    def launch_args(self, ranks: int, wheel_mpich: bool, threads: int = 1) -> list[str]:
+        # each task its own cores: flux binds a task to one core unless told more (-c)
+        return ["run", "-n", str(ranks), *(["-c", str(threads)] if threads > 1 else [])]
 
     def running_job_id(self, environ) -> str | None:
         value = environ.get(self.job_id_env)

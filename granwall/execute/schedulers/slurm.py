@@ -60,9 +60,11 @@ class Slurm(Scheduler):
         out = query(["sacct", "-n", "-X", "-P", "-j", job_id, "-o", "State"], env)
         return classify(_STATES, out.splitlines()[0]) if out else "unknown"
 
-    def launch_args(self, ranks: int, wheel_mpich: bool) -> list[str]:
-        # the wheel's MPICH finds its ranks through PMI-2, whatever Slurm's MpiDefault
-        return [*(["--mpi=pmi2"] if wheel_mpich else []), "-n", str(ranks)]
+    def launch_args(self, ranks: int, wheel_mpich: bool, threads: int = 1) -> list[str]:
+        # the wheel's MPICH finds its ranks through PMI-2, whatever Slurm's MpiDefault; srun does
+        # not inherit sbatch's --cpus-per-task (Slurm >= 22.05), so the threads are asked again
+        return [*(["--mpi=pmi2"] if wheel_mpich else []), "-n", str(ranks),
+                *([f"--cpus-per-task={threads}"] if threads > 1 else [])]
 
 
 SCHEDULER = Slurm()
