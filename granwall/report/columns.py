@@ -273,7 +273,7 @@ OWN = {
                                           "sigma_end; empty where it came back by less than a tenth of its drop"),
     ("upward", "travel_total"): ("d", "the wall's travel at the end of the movement"),
     ("upward", "sigma_orig"): ("mg/d²", "saturation stress σ_base of the original packing"),
-    ("upward", "sigma_min"): ("mg/d²", "smallest σ_base during the movement (series)"),
+    ("upward", "sigma_min"): ("mg/d²", "smallest σ_base during the first 1.6 d of the movement (series; report.paper.MIN_WINDOW, as the claims)"),
     ("upward", "travel_at_min"): ("d", "wall travel Δz at that minimum (paper: ≈ 0.3 d for every v_s)"),
     ("upward", "sigma_min/(rho g R)"): ("", "the minimum scaled by ρgR (ρg = φ × grain density × g; paper: 11 mg/d² "
                                              "at R = 10 d, 0.92-0.96)"),

@@ -116,6 +116,11 @@ def _original(runs: pd.DataFrame, heights: pd.DataFrame, run: str) -> tuple[tupl
     return (parent, label), _stage(heights, parent, label)
 
 
+#: The minimum of sigma_base during an upward move is looked for over the first 1.6 d of travel (where the
+#: paper's rise begins), in every run alike: a run that moves further does not find another minimum there.
+MIN_WINDOW = 1.6
+
+
 def _percent(new, old) -> float:
     return math.nan if _isnan(new) or _isnan(old) or not old else 100.0 * (new - old) / old
 
@@ -141,6 +146,7 @@ def upward(frames: dict, flagged: dict) -> pd.DataFrame:
         move, relax = _stage(heights, name, "move_wall"), _stage(heights, name, "relax")
         series = (heights[(heights["run"] == name) & (heights["source"] == "series")].dropna(subset=["sigma_base"])
                   if "source" in heights else heights)
+        series = series[series["travel"].abs() <= MIN_WINDOW + 1e-9] if "travel" in series else series
         row = dict(run=name, wall_velocity=num(velocity(runs, name)),
                    travel_total=num(runs.loc[name].get("travel") if "travel" in runs else None))
         row["sigma_orig"] = marked(orig.get("sigma_base"), okey, flagged)

@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from granwall.report.paper import MIN_WINDOW  # the minimum's window of travel, as in the report's table under Fig. 2
 from granwall.study.claims_tables import Tables
 from granwall.study.claims_tables import last_value
 from granwall.study.claims_tables import last_value as _one
@@ -23,9 +24,6 @@ NAN = math.nan
 #: of a ~20 mg/d^2 drop, is four times the series noise (~0.5 mg/d^2), so one noisy sample in the flat valley
 #: after the drop does not move it (the travel to within 5 % of the minimum did: the valley is as flat as noisy).
 DROP_DONE = 0.9
-#: The minimum is looked for over the first 1.6 d of travel (where the paper's rise begins), in every run alike:
-#: a run that moves further does not find another minimum (a state during the movement ignores later travel).
-MIN_WINDOW = 1.6
 
 
 def col(t: Tables, run, stage, table, column, err="", model="", region=""):
