@@ -312,10 +312,7 @@ def lammps_executable(which: str) -> str | None:
 def lammps_release(exe: str) -> str:
     from granwall.execute import engine
 
-    out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, env=engine.subprocess_env(),
-                         stdin=subprocess.DEVNULL)
-    match = re.search(r"LAMMPS\) - (.+?)$|Simulator - (.+?)$", out.stdout, re.M)
-    return (match.group(1) or match.group(2)).strip() if match else "?"
+    return engine.executable_info(exe)["version"]
 
 
 def lammps_slide(tmp: Path, exe: str, wall: str, backend: str, velocity: float) -> dict:
@@ -431,6 +428,24 @@ def test_older_lammps_refuses_commands_of_granwall_decks(tmp_path, which):
     else:
         for needed in ("extract_setting", "inputs local", "colname"):
             assert any(needed in c or needed in e for c, e in refused), f"expected {needed!r} refused: {words}"
+
+
+@pytest.mark.parametrize("which", sorted(EXECUTABLES))
+def test_a_runs_versions_name_the_lammps_executable_that_ran_it(which):
+    """--lmp pointing at another LAMMPS: the manifest (and the report's provenance) records that
+    executable's own release and packages, not the wheel's."""
+    from granwall.execute import engine
+    from granwall.execute.engines.lammps import Lammps
+
+    exe = lammps_executable(which)
+    if exe is None:
+        pytest.skip(f"no {which} LAMMPS executable here")
+    versions = Lammps().versions(EXECUTABLES[which] and exe)
+    if which == "pinned":
+        assert versions["lammps"] == engine.info()["version"] and versions["lammps_executable"] == "python module"
+    else:
+        assert versions["lammps"].startswith("29 Sep 2021") and "GRANULAR" in versions["lammps_packages"], versions
+        assert versions["lammps_executable"] == exe
 
 
 def test_moving_wall_lifts_load_off_the_base(small_fill):

@@ -115,6 +115,28 @@ def _library_key() -> str:
     return ""
 
 
+@functools.lru_cache(maxsize=8)
+def executable_info(lmp: str) -> dict:
+    """Version and packages of a LAMMPS executable other than the wheel's (``lmp -h``: its banner
+    '... Simulator - 29 Sep 2021 - Update 2' and 'Installed packages:'), for the run's manifest;
+    'unknown' where it does not answer within 30 s."""
+    import subprocess  # noqa: PLC0415
+
+    try:
+        out = subprocess.run([lmp, "-h"], capture_output=True, text=True, timeout=30, env=subprocess_env()).stdout
+    except (OSError, subprocess.SubprocessError):
+        out = ""
+    banner = next((ln for ln in out.splitlines() if "Simulator - " in ln), "")
+    lines = out.splitlines()
+    start = next((i for i, ln in enumerate(lines) if ln.startswith("Installed packages")), None)
+    packages = []
+    for ln in (lines[start + 1:] if start is not None else []):
+        if packages and not ln.strip():
+            break
+        packages += ln.split()
+    return {"version": banner.split("Simulator - ", 1)[1].strip() if banner else "unknown", "packages": packages}
+
+
 def lmp_executable() -> str:
     """The LAMMPS executable of this environment (the wheel's ``lmp`` wrapper)."""
     here = Path(sys.prefix) / "bin" / "lmp"

@@ -27,7 +27,8 @@ class Lammps(Engine):
         return str(engine.info()["version"])
 
     def versions(self, lmp_exe: str | None) -> dict:
-        lmp = engine.info()
+        """The LAMMPS that runs the deck: the wheel's, or the ``--lmp`` executable's own (its banner)."""
+        lmp = engine.executable_info(lmp_exe) if lmp_exe else engine.info()
         return {"lammps": lmp["version"], "lammps_packages": lmp["packages"],
                 "lammps_executable": lmp_exe or "python module"}
 
