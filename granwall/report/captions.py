@@ -89,7 +89,7 @@ def run_state(row: dict, with_time: bool = True) -> str:
         text += f", then to rest over {_g(stop)} τ"
     elif with_time:
         text += ", stopped at once"
-    return text + (", relaxed" if stage == "relax" else f", {stage} end")
+    return text + (", relaxed" if str(stage).startswith("relax") else f", {stage} end")  # relax, relax_2, ...
 
 
 def run_system(setup: dict) -> str:
