@@ -354,8 +354,10 @@ def test_the_registry_is_what_the_cli_runner_and_launchers_read(monkeypatch):
     assert schedulers.running_job() is None
     monkeypatch.setenv("FLUX_JOB_ID", "\u0192Abc1")
     assert schedulers.running_job() == {"scheduler": "flux", "job_id": "fAbc1"}
-    monkeypatch.setenv("PBS_JOBID", "7.pbs01")
-    assert schedulers.running_job() == {"scheduler": "pbs", "job_id": "7.pbs01"}  # registry order
+    monkeypatch.setenv("PBS_JOBID", "7.pbs01")  # Flux started inside a PBS job: the inner job is the run's
+    assert schedulers.running_job() == {"scheduler": "flux", "job_id": "fAbc1"}
+    monkeypatch.delenv("FLUX_JOB_ID")
+    assert schedulers.running_job() == {"scheduler": "pbs", "job_id": "7.pbs01"}
     argv = runner.command("motion.in", 2, 1, launcher="/usr/bin/flux")
     assert argv[:4] == ["/usr/bin/flux", "run", "-n", "2"] and "-in" in argv
     assert runner.command("motion.in", 2, 1, launcher="srun")[:4] == ["srun", "--mpi=pmi2", "-n", "2"]

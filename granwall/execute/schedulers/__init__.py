@@ -29,10 +29,15 @@ def get(name: str) -> Scheduler:
     return REGISTRY[name]
 
 
+#: Schedulers that run inside another's allocation (a Flux instance started in a Slurm, PBS or LSF
+#: job inherits that job's variables): asked first, so the innermost job is the one recorded.
+NESTED = ("flux",)
+
+
 def running_job() -> dict | None:
     """The batch job this process runs in ({'scheduler', 'job_id'}), from the schedulers'
-    environment variables; None outside one."""
-    for scheduler in REGISTRY.values():
+    environment variables, the innermost where they nest; None outside one."""
+    for scheduler in sorted(REGISTRY.values(), key=lambda s: s.name not in NESTED):
         job_id = scheduler.running_job_id(os.environ)
         if job_id:
             return {"scheduler": scheduler.name, "job_id": job_id}
