@@ -424,7 +424,7 @@ def test_warning_counts_count_every_log_line(campaign, tmp_path):
     assert counts["count"].iloc[0] == table.iloc[0]["count"] + 3
     # granwall status counts the same lines
     total = int(table[table["run"] == name]["count"].sum()) + 3
-    note = status.warning_note(run.manifest.warnings, status.warning_lines(run.folder))
+    note = status.warning_note(run.manifest.warnings, run.folder.warning_lines())
     assert note.startswith(f"{total} LAMMPS warning line(s) ({len(run.manifest.warnings)} distinct): ")
     md = (folder / "report.md").read_text()
     assert f"{int(table['count'].sum())} LAMMPS warning lines ({len(table)} distinct)" in md

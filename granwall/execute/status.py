@@ -91,7 +91,7 @@ def _row(folder: RunFolder, current: Identity | None, expected: dict | None) -> 
     if m.get("flags"):
         notes.append("flags: " + "; ".join(m["flags"]))
     if m.get("warnings"):
-        notes.append(warning_note(m["warnings"], warning_lines(folder)))
+        notes.append(warning_note(m["warnings"], folder.warning_lines()))
     note = "; ".join(notes)
     job = read_json(folder.file(JOB))
     if job:
@@ -101,19 +101,6 @@ def _row(folder: RunFolder, current: Identity | None, expected: dict | None) -> 
     if status == "running" and m.get("started"):
         elapsed = f"{(datetime.now(timezone.utc) - datetime.fromisoformat(m['started'])).total_seconds():.0f} s"
     return [folder.name, m.get("kind", ""), status, stage, f"{100 * frac:.0f}%", elapsed, note]
-
-
-def warning_lines(folder: RunFolder) -> list[str]:
-    """Every WARNING line of a run's logs (every try, RunFolder.logs), trailing blanks cut as the
-    manifest holds them."""
-    lines = []
-    for log in folder.logs():
-        try:
-            text = log.read_text(errors="replace")
-        except OSError:
-            continue
-        lines += [line.rstrip() for line in text.splitlines() if line.startswith("WARNING")]
-    return lines
 
 
 def warning_note(warnings: list[str], lines: list[str]) -> str:

@@ -2,14 +2,12 @@
 
 The manifest lists each distinct WARNING line once (execute.monitor); a warning LAMMPS prints on
 every run command appears many times in the log, and the report counts them (as ``granwall
-status`` does: execute.status.warning_lines).
+status`` does: RunFolder.warning_lines).
 """
 
 from __future__ import annotations
 
 import pandas as pd
-
-from granwall.execute.status import warning_lines
 
 
 def warning_counts(runs: dict, warnings: pd.DataFrame) -> pd.DataFrame:
@@ -25,4 +23,4 @@ def warning_counts(runs: dict, warnings: pd.DataFrame) -> pd.DataFrame:
 
 def _lines(run) -> list[str]:
     """Every WARNING line of a run's logs; [] for a run without a folder (a damaged one)."""
-    return warning_lines(run.folder) if run is not None and run.folder is not None else []
+    return run.folder.warning_lines() if run is not None and run.folder is not None else []

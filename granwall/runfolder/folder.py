@@ -152,6 +152,18 @@ class RunFolder:
         """Every log of the run that counts: interrupted tries, oldest first, then the current one."""
         return [*self.earlier_logs(), *([self.log] if self.log.exists() else [])]
 
+    def warning_lines(self) -> list[str]:
+        """Every WARNING line of the run's logs (every try), trailing blanks cut as the manifest
+        holds them; what `granwall status` and the report count."""
+        lines = []
+        for log in self.logs():
+            try:
+                text = log.read_text(errors="replace")
+            except OSError:
+                continue
+            lines += [line.rstrip() for line in text.splitlines() if line.startswith("WARNING")]
+        return lines
+
     def keep_log(self, tag: str) -> Path | None:
         """Move the current log aside as ``log.<time>.<tag>`` (interrupted, failed); never delete it."""
         if not self.log.exists():
