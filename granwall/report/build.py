@@ -209,20 +209,6 @@ def flag_mark(c, run: str, label: str) -> str:
     return f" ⚠{found[0]} (flagged)" if found else ""
 
 
-def run_marks(c) -> dict[str, str]:
-    """Run -> ' ⚠F<j>, F<k> (flagged)' for the flagged stage-end states of its move and relaxation
-    (what the series and fig07 draw); runs without one are left out."""
-    import pandas as pd  # noqa: PLC0415
-
-    from granwall.report.paper import marks  # noqa: PLC0415
-
-    found, out = marks(pd.DataFrame(c.rows["validity"])), {}
-    for run, label in found:
-        if label in ("move_wall", "relax"):
-            out[run] = out.get(run, []) + [found[(run, label)][0]]
-    return {run: f" ⚠{', '.join(names)} (flagged)" for run, names in out.items()}
-
-
 def original_end(c, name: str):
     """(packing name, label, (profile, z0, fits)) of the original packing a motion run starts from."""
     row = next((r for r in c.rows["runs"] if r["run"] == name), {})
@@ -338,10 +324,7 @@ def _summary_figures(c, folder: Path) -> list[Path]:
              and not (isinstance(r.get("janssen_l"), float) and math.isnan(r["janssen_l"])) and r["run"] in c.setups]
     if moved:
         out += figures.kappa_plot(moved, folder / "fig06_kappa")
-    flagged = run_marks(c)
-    label = lambda r: (f"{r['run']} ({figures.velocity_text(r['wall_velocity'])})"  # noqa: E731
-                       f"{flagged.get(r['run'], '')}")
-    up = [r | {"label": label(r), "flagged": bool(flag_mark(c, r["run"], "move_wall"))}
+    up = [r | {"label": r["run"], "flagged": bool(flag_mark(c, r["run"], "move_wall"))}  # styled by run and flag
           for r in c.series if not downward(r)]
     if up:
         out += figures.series_figure(up, folder / "series_heights")
