@@ -170,7 +170,10 @@ def validity_flags(balance: dict | None = None, stress: dict | None = None, fitt
 
     * ``overlap`` (d, the largest contact overlap of the state) above the contact ``model``'s
       range (granwall.model.physics.overlap_limit: 1 % of d for Hooke, 7.4 % for Hertz);
-    * ``balance["closure_rms"]`` (closure) above CLOSURE_LIMIT: stress and weight disagree;
+    * ``balance["closure_rms"]`` (closure) above CLOSURE_LIMIT: the per-atom stress and the weight
+      above each slab disagree, either because the pile is not at rest or because the per-atom
+      split's error (a few % of the local stress: results/recompute) exceeds 5 % of the weight,
+      as in a jammed pile whose stress is many times the hydrostatic;
     * dominated by the base: ``stress["sigma_bottom"]`` above BASE_DOMINANCE x the hydrostatic
       stress N m g / pi R^2, or ``balance["base_load"] + balance["floor_load"]`` above
       BASE_DOMINANCE x the weight: the wall pushes grains into the base;
@@ -184,7 +187,8 @@ def validity_flags(balance: dict | None = None, stress: dict | None = None, fitt
     rms = balance.get("closure_rms", math.nan)
     if rms is not None and math.isfinite(rms) and rms > CLOSURE_LIMIT:
         flags.append(f"force-balance closure rms {rms:.3g} > {CLOSURE_LIMIT:g} of the weight; affects sigma_zz "
-                     "and its fits (stress and weight disagree)")
+                     "and its fits (the per-atom stress and the weight above each slab disagree: a pile not at "
+                     "rest, or stresses so far above hydrostatic that the per-atom split's few % exceed it)")
     bottom, hydro = stress.get("sigma_bottom", math.nan), stress.get("sigma_hydrostatic", math.nan)
     if math.isfinite(bottom) and math.isfinite(hydro) and bottom > BASE_DOMINANCE * hydro:
         flags.append(f"dominated by the base: sigma_zz near the base {bottom:.3g} mg/d^2 > {BASE_DOMINANCE:g} x "
