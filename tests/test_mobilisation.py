@@ -113,3 +113,18 @@ def test_granwall_analyze_writes_the_wall_mobilisation_of_every_stage_end(pile, 
     row = table[table["label"] == "move_wall"].iloc[0]
     assert row["mobilisation"] == pytest.approx(moves.iloc[0]["mobilisation"])
     assert row["K_wall"] == pytest.approx(moves.iloc[0]["K_wall"])
+
+
+def test_a_second_pour_under_the_same_name_joins_the_committed_rows_as_a_pour_of_its_own(tmp_path):
+    """--previous: the committed radius.csv's pours stay; the same packing poured again (same identity, other
+    ranks) is a second pour at that radius, and the trend's scatter comes from both."""
+    old = pd.DataFrame({"run": ["packing-a", "packing-b"], "radius": [5.0, 10.0], "verdict": "quiescent",
+                        **{name: [0.3, 0.48] for name in radius_study.TREND}})
+    old.to_csv(tmp_path / "radius.csv", index=False)
+    new = old.iloc[[1]].assign(**{name: 0.52 for name in radius_study.TREND})
+    packings, moves = radius_study.with_previous(tmp_path, new, pd.DataFrame(), "runs/paper-r10 (21 Dec 2026)")
+    assert list(packings["run"]) == ["packing-a", "packing-b", "packing-b"] and moves.empty
+    assert list(packings["source"]) == [str(tmp_path), str(tmp_path), "runs/paper-r10 (21 Dec 2026)"]
+    at_10 = radius_study.trend(packings).set_index("radius").loc[10.0]
+    assert at_10["pours"] == 2 and at_10["wall_zeta_mean_mean"] == pytest.approx(0.50)
+    assert at_10["wall_zeta_mean_std"] == pytest.approx(np.std([0.48, 0.52], ddof=1))

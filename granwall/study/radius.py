@@ -8,12 +8,16 @@ per upward move at the end of its movement: the measured saturation stress over 
 Janssen's with the mobilised friction), ``radius_trend.csv`` (the packings grouped by radius: mean
 and standard deviation over the pours) and ``radius_trend.png`` (each quantity against R, the
 paper's value at R = 10 d marked). Quantities and units: granwall.study.mobilisation.
+
+``--previous results/radius`` keeps the rows of an earlier output whose run folders are gone and adds
+the outdirs' rows to them (a packing poured again under the same name is a second pour).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+from datetime import date
 from pathlib import Path
 
 import pandas as pd
@@ -101,6 +105,19 @@ def collect(outdirs) -> tuple[pd.DataFrame, pd.DataFrame]:
             elif (run.wall_velocity or 0) > 0 and moved(run):
                 moves.append(state_row(run, "move_wall", "janssen") | {"run_status": run.status})
     return pd.DataFrame(packings), claim8(pd.DataFrame(moves))
+
+
+def with_previous(folder: Path, packings: pd.DataFrame, moves: pd.DataFrame,
+                  label: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """``packings`` and ``moves`` (collected now, from outdirs named by ``label``) after the rows of an
+    earlier output ``folder`` (radius.csv, claim8.csv), each row tagged with where it came from (``source``). A run folder poured again under the same name
+    (the same identity: a second pour on other ranks) is a second pour, not a duplicate: both rows stay."""
+    def joined(name: str, new: pd.DataFrame) -> pd.DataFrame:
+        old = pd.read_csv(folder / name) if (folder / name).exists() else pd.DataFrame()
+        old = old.assign(source=old["source"] if "source" in old else str(folder))
+        return pd.concat([old, new.assign(source=label)], ignore_index=True)
+
+    return joined("radius.csv", packings), joined("claim8.csv", moves)
 
 
 def claim8(moves: pd.DataFrame) -> pd.DataFrame:
@@ -206,11 +223,16 @@ def main(argv=None) -> None:
                         help="outdirs whose upward moves make the claim-8 table (default: the trend's outdirs)")
     parser.add_argument("-o", "--out", type=Path, required=True)
     parser.add_argument("--update", type=Path, help="rewrite the radius and claim8 blocks of this Markdown file")
+    parser.add_argument("--previous", type=Path, help="an earlier output folder (its radius.csv and claim8.csv) "
+                        "whose rows join these: pours whose run folders are gone, e.g. the committed results/radius")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     packings, moves = collect(args.outdirs)
     if args.moves is not None:
         moves = collect(args.moves)[1]
+    if args.previous:
+        packings, moves = with_previous(args.previous, packings, moves,
+                                        f"{' '.join(map(str, args.outdirs))} ({date.today():%d %b %Y})")
     packings.to_csv(args.out / "radius.csv", index=False, float_format="%.6g")
     moves.to_csv(args.out / "claim8.csv", index=False, float_format="%.6g")
     if not packings.empty:
