@@ -21,9 +21,10 @@
 #   +0.1   over 1.6 d    then relaxation: kappa against Fig. 5(a) (0.44)
 #   -1e-3  for 100 tau   downward, 0.1 d of travel (Fig. 7's travel)
 # Each move stops at once (the paper's stop) and relaxes to E_k <= 1e-8 mgd per grain or 60 tau.
-# The sweep lists them in the order run on 21 Dec 2026 (2 ranks, -j 1): first the two whose relaxations were
-# missing, then +0.1 over 0.3 d again (so that one analysis holds the packing and every move), then the downward
-# wall, the longest (100 tau: ~50 min on 2 ranks here). A run's name and results do not depend on its place.
+# The sweep lists them in the order run on 21 Dec 2026 (2 ranks, -j 1): +0.1 over 0.3 d again first (the
+# cheapest: so that one analysis holds the new pour and its moves), then the two whose relaxations were missing,
+# then the downward wall, the longest (100 tau: ~50 min on 2 ranks here). A run's name and results do not depend
+# on its place in the list.
 #
 # Cost (`granwall check`, 4 M atom-steps/s per core; this machine calibrates ~6.9 M and 2 ranks give ~1.9x at
 # 8,000 grains): the packing ~1 h of wall time on 2 ranks, each short move ~10 min. Run and analyse, on 2 ranks:
@@ -58,5 +59,5 @@ observe:
 sweep:
   mode: zip
   axes:
-    protocol.move_wall.wall_velocity: [0.1, 1.0e-2, 0.1, -1.0e-3]
-    protocol.move_wall.distance:      [1.6, 0.3,    0.3, 0.1]
+    protocol.move_wall.wall_velocity: [0.1, 0.1, 1.0e-2, -1.0e-3]
+    protocol.move_wall.distance:      [0.3, 1.6, 0.3,    0.1]
