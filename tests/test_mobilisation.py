@@ -124,7 +124,8 @@ def test_a_second_pour_under_the_same_name_joins_the_committed_rows_as_a_pour_of
     new = old.iloc[[1]].assign(**{name: 0.52 for name in radius_study.TREND})
     packings, moves = radius_study.with_previous(tmp_path, new, pd.DataFrame(), "runs/paper-r10 (21 Dec 2026)")
     assert list(packings["run"]) == ["packing-a", "packing-b", "packing-b"] and moves.empty
-    assert list(packings["source"]) == [str(tmp_path), str(tmp_path), "runs/paper-r10 (21 Dec 2026)"]
+    earlier = f"{tmp_path.name} (earlier)"
+    assert list(packings["source"]) == [earlier, earlier, "runs/paper-r10 (21 Dec 2026)"]
     at_10 = radius_study.trend(packings).set_index("radius").loc[10.0]
     assert at_10["pours"] == 2 and at_10["wall_zeta_mean_mean"] == pytest.approx(0.50)
     assert at_10["wall_zeta_mean_std"] == pytest.approx(np.std([0.48, 0.52], ddof=1))

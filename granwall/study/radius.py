@@ -114,7 +114,7 @@ def with_previous(folder: Path, packings: pd.DataFrame, moves: pd.DataFrame,
     (the same identity: a second pour on other ranks) is a second pour, not a duplicate: both rows stay."""
     def joined(name: str, new: pd.DataFrame) -> pd.DataFrame:
         old = pd.read_csv(folder / name) if (folder / name).exists() else pd.DataFrame()
-        old = old.assign(source=old["source"] if "source" in old else str(folder))
+        old = old.assign(source=old["source"] if "source" in old else f"{folder.name} (earlier)")
         return pd.concat([old, new.assign(source=label)], ignore_index=True)
 
     return joined("radius.csv", packings), joined("claim8.csv", moves)
@@ -166,10 +166,12 @@ PAPER_MIN_SCALED = (0.92, 0.96)
 def claim8_markdown(moves: pd.DataFrame) -> str:
     """The claim-8 table: per upward move, the series minimum and the band stress beside Janssen's with mu_w M."""
     paper = sum(PAPER_MIN_SCALED) / 2.0
+    pours = "source" in moves and moves["source"].nunique() > 1   # which pour a row is, where there are several
     rows = ["| R (d) | v_s (d/tau) | travel (d) | minimum sigma_base during the move (mg/d^2), at travel (d) "
             "| that minimum / (rho g R) | wall zeta mean | M | K at the wall | band sigma / (rho g R) "
-            "| Janssen 1 / (2 K mu_w M) | Janssen at M = 1 | M that the paper's 0.92-0.96 needs at this K |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+            "| Janssen 1 / (2 K mu_w M) | Janssen at M = 1 | M that the paper's 0.92-0.96 needs at this K |"
+            + (" pour |" if pours else ""),
+            "|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if pours else "")]
     for _, r in moves.sort_values(["radius", "wall_velocity"]).iterrows():
         needed = 1.0 / (2.0 * r["K_wall"] * r["mu_wall"] * paper)
         low = r.get("series_sigma_min", math.nan)
@@ -177,7 +179,8 @@ def claim8_markdown(moves: pd.DataFrame) -> str:
                     f"| {low:.2f} at {r.get('series_travel_at_min', math.nan):.2f} | {low / r['rho_g_R']:.2f} "
                     f"| {r['wall_zeta_mean']:.3f} | {r['mobilisation']:.3f} +/- {r['mobilisation_err']:.3f} "
                     f"| {r['K_wall']:.3f} +/- {r['K_wall_err']:.3f} | {r['sigma_band_scaled']:.3f} "
-                    f"| {r['janssen_pred_scaled']:.3f} | {r['janssen_full_mobilisation']:.3f} | {needed:.2f} |")
+                    f"| {r['janssen_pred_scaled']:.3f} | {r['janssen_full_mobilisation']:.3f} | {needed:.2f} |"
+                    + (f" {r['source']} |" if pours else ""))
     return "\n".join(rows) + "\n"
 
 
@@ -232,7 +235,7 @@ def main(argv=None) -> None:
         moves = collect(args.moves)[1]
     if args.previous:
         packings, moves = with_previous(args.previous, packings, moves,
-                                        f"{' '.join(map(str, args.outdirs))} ({date.today():%d %b %Y})")
+                                        f"{' '.join(p.name for p in args.outdirs)} ({date.today():%d %b %Y})")
     packings.to_csv(args.out / "radius.csv", index=False, float_format="%.6g")
     moves.to_csv(args.out / "claim8.csv", index=False, float_format="%.6g")
     if not packings.empty:
