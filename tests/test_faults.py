@@ -404,3 +404,19 @@ def test_liggghts_own_error_line_reaches_the_manifest(tmp_path):
     error = packing.manifest().error
     assert error.stage == "fill" and error.reason.startswith("ERROR: Unable to calculate region volume")
     assert "You may or may not see output" not in error.reason
+
+
+def test_a_stop_that_an_mpi_launcher_passes_on_is_an_interruption_not_a_failure():
+    """mpirun -np 2 exits 15 when granwall, asked to stop, sends it SIGTERM (seen on the 50,000-grain
+    campaign of 21 Dec 2026: the run was marked 'failed: exit code 15'). Only once granwall was asked to
+    stop; exit 1 stays LAMMPS' own error."""
+    from granwall.execute import runner
+
+    assert runner.stop_signal(-signal.SIGKILL) is None and runner.stop_signal(15) is None
+    assert runner.stop_signal(-signal.SIGTERM) == signal.SIGTERM
+    runner.STOP.set()
+    try:
+        assert runner.stop_signal(15) == signal.SIGTERM and runner.stop_signal(128 + 2) == signal.SIGINT
+        assert runner.stop_signal(1) is None and runner.stop_signal(0) is None
+    finally:
+        runner.STOP.clear()

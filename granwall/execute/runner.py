@@ -32,6 +32,16 @@ from granwall.runfolder.files import STDERR, STDOUT
 
 #: Signals that interrupt a run (it stays resumable) rather than fail it.
 STOP_SIGNALS = {signal.SIGINT: "SIGINT (Ctrl-C)", signal.SIGTERM: "SIGTERM", signal.SIGHUP: "SIGHUP"}
+def stop_signal(rc: int) -> int | None:
+    """The stop signal that ended a child with exit status ``rc``: killed by it (rc = -signal), or,
+    once granwall was asked to stop, an MPI launcher that passed it on and exited with the signal's
+    number or 128 + it (mpirun -np 2 exits 15 on SIGTERM); None for any other end."""
+    if -rc in STOP_SIGNALS:
+        return -rc
+    passed_on = {128 + int(s): s for s in STOP_SIGNALS} | {int(s): s for s in STOP_SIGNALS if s != signal.SIGHUP}
+    return passed_on.get(rc) if STOP.is_set() else None  # exit 1 (SIGHUP's number) is LAMMPS' own error exit
+
+
 #: Set once granwall is asked to stop: no new run starts; the LAMMPS children running now.
 STOP = threading.Event()
 _CHILDREN: set[subprocess.Popen] = set()
@@ -170,9 +180,10 @@ def _finish(folder: RunFolder, state: LogState, rc: int, seconds: float) -> Mani
     if rc == 0 and state.done:
         return folder.update(status="done", outputs=folder.record_outputs(), **changes)
     stage = state.current.label if state.current and not state.current.done else "setup"
-    if -rc in STOP_SIGNALS:  # interrupted, not failed: the log stays for the next try to keep
+    signum = stop_signal(rc)
+    if signum:  # interrupted, not failed: the log stays for the next try to keep
         where = state.current.label if state.current else "setup"
-        stopped = f"stopped by {STOP_SIGNALS[-rc]} at step {state.step} in {where}"
+        stopped = f"stopped by {STOP_SIGNALS[signum]} at step {state.step} in {where}"
         folder.update(status="running", stopped=stopped, **changes)
         raise RunInterrupted(m.name, where, stopped)
     reason = state.error or _error_line(folder.file(STDOUT)) or _tail(folder.file(STDERR))
