@@ -94,11 +94,13 @@ def test_describe_states_the_throughput_and_where_it_came_from():
 def test_the_estimate_counts_the_ranks_of_each_run():
     camp = demo_like()
     one, two = plan.campaign_seconds(camp, 2.5e6), plan.campaign_seconds(camp, 2.5e6, ranks=2)
-    assert two == pytest.approx(one / (2 * plan.RANK_EFFICIENCY))
+    assert two == pytest.approx(one / (2 * 0.9))   # the demo's 1,000 grains: 2 ranks 1.75-1.9x measured
     bound = plan.campaign_seconds(camp, 2.5e6, typical=False, ranks=2)
     assert bound == pytest.approx(plan.campaign_seconds(camp, 2.5e6, typical=False) / (2 * plan.PARALLEL_EFFICIENCY))
     text = plan.describe(camp, 2.5e6, jobs=1, ranks=2)
     assert f"cost: ~{two / 60:.3g} min of wall time with -j 1 --ranks 2 (each run 1.8x faster" in text
+    # at 50,000 grains 2 ranks gave 1.02-1.25x (21 Dec 2026): the estimate must not promise 1.8x there
+    assert plan.rank_speedup(2, True, 50_000) == pytest.approx(1.1) and plan.rank_speedup(2, False, 50_000) == 1.1
 
 
 def test_batch_walltime_uses_the_upper_bound_with_its_margin():

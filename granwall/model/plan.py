@@ -123,22 +123,27 @@ def core_seconds(scene: Scene, stages, throughput: float = ATOM_STEPS_PER_SECOND
     return sum(stage_work(scene, s, typical) for s in stages) / throughput
 
 
-#: Efficiency per rank of a run on several ranks, for the expected wall time: 2 ranks gave
-#: 1.75-1.76x at 1,048 grains and 1.9x at 8,000 on a quiet 2-core machine (docs/performance.md).
-RANK_EFFICIENCY = 0.9
+#: Efficiency per rank of a run on several ranks, for the expected wall time, by grains (up to, efficiency):
+#: 2 ranks gave 1.75-1.76x at 1,048 grains and 1.9x at 8,000 on a quiet 2-core machine, but 1.02x (the pour)
+#: and 1.25x (the settle) at 50,000 (docs/performance.md): memory-bound there, it seems.
+RANK_EFFICIENCY = ((20_000, 0.9), (math.inf, 0.55))
 
 
-def rank_speedup(ranks: int, typical: bool = True) -> float:
-    """How much faster one run goes on ``ranks`` MPI ranks than on one: measured RANK_EFFICIENCY
-    for the estimate, the batch job's conservative PARALLEL_EFFICIENCY for the bound."""
-    return 1.0 if ranks <= 1 else ranks * (RANK_EFFICIENCY if typical else PARALLEL_EFFICIENCY)
+def rank_speedup(ranks: int, typical: bool = True, grains: int = 0) -> float:
+    """How much faster a run of ``grains`` goes on ``ranks`` MPI ranks than on one: the measured
+    RANK_EFFICIENCY for the estimate, the batch job's conservative PARALLEL_EFFICIENCY for the bound
+    (the lower of the two)."""
+    if ranks <= 1:
+        return 1.0
+    measured = next(e for n, e in RANK_EFFICIENCY if grains <= n)
+    return ranks * (measured if typical else min(measured, PARALLEL_EFFICIENCY))
 
 
 def campaign_seconds(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, jobs: int = 1,
                      typical: bool = True, ranks: int = 1) -> float:
     """Wall seconds of ``granwall run -j jobs --ranks ranks``: the packings first, each motion
     run once its packing is done, every run started on the first free slot of ``ranks`` cores."""
-    speedup = rank_speedup(ranks, typical)
+    speedup = rank_speedup(ranks, typical, campaign.runs[0].scene.particles.count)
     packing_time = {}
     for key, run in campaign.packings().items():
         stages, _ = split_protocol(run.scene)
@@ -167,7 +172,7 @@ PARALLEL_EFFICIENCY = 0.6
 
 def walltime_seconds(scene: Scene, stages, cores: int = 1, throughput: float = ATOM_STEPS_PER_SECOND) -> float:
     """Seconds a batch job running ``stages`` of ``scene`` on ``cores`` (ranks x threads) asks for."""
-    speedup = 1.0 if cores <= 1 else cores * PARALLEL_EFFICIENCY
+    speedup = rank_speedup(cores, False, scene.particles.count)
     seconds = core_seconds(scene, stages, throughput) / speedup
     return seconds * WALLTIME_MARGIN + WALLTIME_ALLOWANCE
 
@@ -266,8 +271,9 @@ def describe(campaign: Campaign, throughput: float = ATOM_STEPS_PER_SECOND, sour
     wall = campaign_seconds(campaign, throughput, jobs, ranks=ranks)
     bound = campaign_seconds(campaign, throughput, jobs, typical=False, ranks=ranks)
     fractions = " / ".join(f"{100 * v:.0f} %" for v in QUIESCE_FRACTION.values())
-    on_ranks = "" if ranks <= 1 else (f" --ranks {ranks} (each run {rank_speedup(ranks):.2g}x faster than on one "
-                                      f"rank, {rank_speedup(ranks, False):.2g}x for the bound)")
+    grains = campaign.runs[0].scene.particles.count
+    on_ranks = "" if ranks <= 1 else (f" --ranks {ranks} (each run {rank_speedup(ranks, True, grains):.2g}x faster "
+                                      f"than on one rank, {rank_speedup(ranks, False, grains):.2g}x for the bound)")
     lines.append(f"  cost: ~{wall / 60:.3g} min of wall time with -j {jobs}{on_ranks}, at most "
                  f"{bound / 60:.3g} min (settle / relax at {fractions} of their cap, at the cap for the bound)")
     lines.append(f"  throughput {throughput / 1e6:.3g} M atom-steps/s per core in a dense stage"
