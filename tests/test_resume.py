@@ -54,6 +54,21 @@ def wait_for_step(log: Path, step: int, timeout: float = 120.0) -> None:
     raise AssertionError(f"{log} never reached step {step}")
 
 
+def wait_for_recorded_checkpoint(folder: Path, step: int, timeout: float = 120.0) -> None:
+    """Until granwall has recorded a checkpoint at or past ``step`` (on a loaded machine its record
+    can lag LAMMPS' writes by a checkpoint or two: a kill before it would leave nothing to resume)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            records = json.loads((folder / "manifest.json").read_text()).get("checkpoints") or {}
+        except (FileNotFoundError, json.JSONDecodeError):
+            records = {}
+        if any(r["step"] >= step for r in records.values()):
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"{folder}: no checkpoint at or past step {step} recorded")
+
+
 def gone(pid: int, timeout: float = 15.0) -> bool:
     """True once ``pid`` no longer runs (exited, or a zombie nobody reaped)."""
     deadline = time.monotonic() + timeout
@@ -89,7 +104,8 @@ def test_kill_minus_nine_then_resume_matches_the_uninterrupted_run(reference, tm
     proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     folder = out / run.folder
     begin = json.loads((ref / run.folder / "manifest.json").read_text())["stages"][0]["begin_step"]
-    wait_for_step(folder / "log.lammps", begin + 60_000)  # past the checkpoints at +20,000 and +40,000
+    wait_for_step(folder / "log.lammps", begin + 40_000)
+    wait_for_recorded_checkpoint(folder, begin + 40_000)  # the checkpoint at +40,000 recorded: kill now
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     killed = json.loads((folder / "manifest.json").read_text())
