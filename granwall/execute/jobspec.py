@@ -97,6 +97,11 @@ def walltime_seconds(walltime: str) -> int:
     return total
 
 
+def walltime_minutes(walltime: str) -> int:
+    """``walltime`` (HH:MM:SS or D-HH:MM:SS) in whole minutes, rounded up (LSF's -W, Flux's -t)."""
+    return -(-walltime_seconds(walltime) // 60)
+
+
 def parse_memory(memory: str) -> tuple[int, str]:
     """Parse ``4G`` / ``4096M`` / ``512`` (MiB) into (amount, unit letter)."""
     match = _MEMORY_RE.fullmatch(memory.strip()) if isinstance(memory, str) else None

@@ -8,10 +8,9 @@ both). Flux core schedules no memory: a memory request is written as a comment, 
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
-from granwall.execute.jobspec import Job, walltime_seconds
+from granwall.execute.jobspec import Job, walltime_minutes
 from granwall.execute.schedulers.base import Scheduler, classify, last_line, optional, output_files, query
 
 #: ``flux jobs -o {status}`` words (its result once the job is inactive) mapped onto granwall's.
@@ -36,7 +35,7 @@ class Flux(Scheduler):
 
     def directives(self, job: Job, deps: list[str]) -> list[str]:
         res, (out, err) = job.resources, output_files(job, "{{id}}")
-        minutes = math.ceil(walltime_seconds(res.walltime) / 60)
+        minutes = walltime_minutes(res.walltime)
         lines = [
             f"--job-name={job.name}",
             f"--output={out}",

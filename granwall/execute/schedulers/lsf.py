@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import math
 import re
 from pathlib import Path
 
-from granwall.execute.jobspec import Job, parse_memory, walltime_seconds
+from granwall.execute.jobspec import Job, parse_memory, walltime_minutes
 from granwall.execute.schedulers.base import Scheduler, classify, optional, output_files, query
 
 _STATES = {
@@ -25,7 +24,7 @@ class LSF(Scheduler):
     def directives(self, job: Job, deps: list[str]) -> list[str]:
         """``#BSUB`` lines (memory with units needs LSF >= 9.1)."""
         res, (out, err) = job.resources, output_files(job, "%J")
-        minutes = math.ceil(walltime_seconds(res.walltime) / 60)
+        minutes = walltime_minutes(res.walltime)
         lines = [
             f"-J {job.name}",
             f"-o {out}",
